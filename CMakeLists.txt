@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.18)
+project(conica VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# The header-only core.
+add_library(conica INTERFACE)
+add_library(conica::conica ALIAS conica)
+target_include_directories(conica INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(conica INTERFACE Eigen3::Eigen)
+
+option(CONICA_BUILD_TESTS "Build the GoogleTest suite" OFF)
+option(CONICA_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
+
+if(SKBUILD)
+  find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
+  find_package(nanobind CONFIG REQUIRED)
+  nanobind_add_module(_core NB_STATIC cpp/python/module.cpp)
+  target_link_libraries(_core PRIVATE conica)
+  install(TARGETS _core LIBRARY DESTINATION conica)
+endif()
+
+if(CONICA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(cpp/tests)
+endif()
+
+if(CONICA_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

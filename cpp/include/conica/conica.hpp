@@ -1,0 +1,5 @@
+// conica/conica.hpp — everything of the header-only core.
+#pragma once
+
+#include "conica/analysis/eucm_surface.hpp"
+#include "conica/registry.hpp"

@@ -1,0 +1,143 @@
+// conica/models/double_sphere.hpp — the Double Sphere model (V. Usenko,
+// N. Demmel, D. Cremers, "The Double Sphere Camera Model", 3DV 2018).
+//
+// Parameters: fu fv u0 v0 xi alpha, with xi in (-1, inf) and alpha in [0, 1].
+//
+//   d1 = |X|,  zeta = xi d1 + z,  d2 = sqrt(x^2 + y^2 + zeta^2)
+//   den = alpha d2 + (1 - alpha) zeta,  m = (x / den, y / den),  p = K m
+//
+// The second step is EUCM's eq. 11 with beta = 1 applied to (x, y, zeta), so
+// the unprojection reuses EUCM's closed-form surface (eq. 37) and then lifts
+// from the second sphere to the first.
+//
+// Validity (DS paper, eq. 43-45): z > -w2 d1 with
+//   w1 = alpha / (1 - alpha) for alpha <= 0.5, (1 - alpha) / alpha otherwise,
+//   w2 = (w1 + xi) / sqrt(2 w1 xi + xi^2 + 1).
+// Unprojection: r^2 <= 1 / (2 alpha - 1) for alpha > 0.5, and the lift from the
+// second sphere needs mz^2 + (1 - xi^2) r^2 >= 0.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <string>
+
+#include "conica/models/detail/eucm_lift.hpp"
+#include "conica/models/detail/intrinsics.hpp"
+#include "conica/types.hpp"
+
+namespace conica {
+
+template <typename Scalar_ = double>
+class DoubleSphere {
+ public:
+  using Scalar = Scalar_;
+  static constexpr int kNumParams = 6;
+  static constexpr const char* kName = "ds";
+  static constexpr const char* kClassName = "DoubleSphere";
+  static constexpr std::array<const char*, kNumParams> kParamNames = {"fu", "fv", "u0", "v0",
+                                                                     "xi", "alpha"};
+  using Params = VecN<Scalar, kNumParams>;
+
+  explicit DoubleSphere(const Params& params) : params_(params) {}
+  const Params& params() const { return params_; }
+
+  static bool params_valid(const Params& p, std::string* why = nullptr) {
+    if (!detail::check_common_params(p, kParamNames, why)) return false;
+    const double xi = detail::scalar_part(p[4]), alpha = detail::scalar_part(p[5]);
+    if (!(xi > -1.0)) return detail::domain_error(why, "xi", xi, "> -1");
+    if (!(alpha >= 0.0 && alpha <= 1.0)) return detail::domain_error(why, "alpha", alpha, "in [0, 1]");
+    return true;
+  }
+
+  bool valid(const Vec3<Scalar>& X) const {
+    using std::sqrt;
+    return valid_given_d1(X, sqrt(X.squaredNorm()));
+  }
+
+  bool project(const Vec3<Scalar>& X, Vec2<Scalar>& uv, Mat23<Scalar>* d_uv_d_X = nullptr,
+               Mat2N<Scalar, kNumParams>* d_uv_d_params = nullptr) const {
+    using std::sqrt;
+    const Scalar xi = params_[4], alpha = params_[5];
+    const Scalar &x = X[0], &y = X[1], &z = X[2];
+    const Scalar d1 = sqrt(X.squaredNorm());
+    if (!valid_given_d1(X, d1)) {
+      uv.setConstant(detail::quiet_nan<Scalar>());
+      return false;
+    }
+    const Scalar zeta = xi * d1 + z;
+    const Scalar d2 = sqrt(x * x + y * y + zeta * zeta);
+    const Scalar den = alpha * d2 + (Scalar(1) - alpha) * zeta;
+    const Vec2<Scalar> m(x / den, y / den);
+    uv = detail::pixel_from_normalized(params_, m);
+    if (d_uv_d_X) {
+      const Vec3<Scalar> d_zeta = xi * X / d1 + Vec3<Scalar>::UnitZ();
+      const Vec3<Scalar> d_d2 = (Vec3<Scalar>(x, y, Scalar(0)) + zeta * d_zeta) / d2;
+      const Vec3<Scalar> d_den = alpha * d_d2 + (Scalar(1) - alpha) * d_zeta;
+      Mat23<Scalar> d_m_d_X;
+      d_m_d_X.row(0) = -m[0] / den * d_den.transpose();
+      d_m_d_X.row(1) = -m[1] / den * d_den.transpose();
+      d_m_d_X(0, 0) += Scalar(1) / den;
+      d_m_d_X(1, 1) += Scalar(1) / den;
+      *d_uv_d_X = detail::scale_by_focal(params_, d_m_d_X);
+    }
+    if (d_uv_d_params) {
+      const Scalar d_den_d_xi = alpha * zeta * d1 / d2 + (Scalar(1) - alpha) * d1;
+      const Scalar d_den_d_alpha = d2 - zeta;
+      Eigen::Matrix<Scalar, 2, 2> d_m_d_shape;
+      d_m_d_shape << -m[0] / den * d_den_d_xi, -m[0] / den * d_den_d_alpha,  //
+          -m[1] / den * d_den_d_xi, -m[1] / den * d_den_d_alpha;
+      detail::fill_d_uv_d_params(params_, m, d_m_d_shape, *d_uv_d_params);
+    }
+    return true;
+  }
+
+  /// Closed-form inverse (DS paper, eq. 47-50).
+  bool unproject(const Vec2<Scalar>& uv, Vec3<Scalar>& ray, Mat32<Scalar>* d_ray_d_uv = nullptr) const {
+    using std::sqrt;
+    const Scalar xi = params_[4], alpha = params_[5];
+    const Vec2<Scalar> m = detail::normalized_from_pixel(params_, uv);
+    const Scalar r2 = m.squaredNorm();
+    Scalar mz, dz_dr2;
+    const bool lifted = detail::eucm_lift_z(alpha, Scalar(1), r2, mz, d_ray_d_uv ? &dz_dr2 : nullptr);
+    const Scalar q = lifted ? mz * mz + (Scalar(1) - xi * xi) * r2 : Scalar(-1);
+    if (q < Scalar(0)) {
+      ray.setConstant(detail::quiet_nan<Scalar>());
+      return false;
+    }
+    const Scalar root = sqrt(q);
+    const Scalar num = mz * xi + root, den = mz * mz + r2;
+    const Scalar k = num / den;
+    ray << k * m[0], k * m[1], k * mz - xi;  // unit length by construction
+    if (d_ray_d_uv) {
+      Mat32<Scalar> d_ray_d_m;
+      for (int j = 0; j < 2; ++j) {
+        const Scalar d_mz = dz_dr2 * Scalar(2) * m[j];
+        const Scalar d_q = Scalar(2) * mz * d_mz + (Scalar(1) - xi * xi) * Scalar(2) * m[j];
+        const Scalar d_num = xi * d_mz + d_q / (Scalar(2) * root);
+        const Scalar d_den = Scalar(2) * mz * d_mz + Scalar(2) * m[j];
+        const Scalar dk = (d_num * den - num * d_den) / (den * den);
+        d_ray_d_m(0, j) = dk * m[0];
+        d_ray_d_m(1, j) = dk * m[1];
+        d_ray_d_m(2, j) = dk * mz + k * d_mz;
+        d_ray_d_m(j, j) += k;
+      }
+      d_ray_d_uv->col(0) = d_ray_d_m.col(0) / params_[0];
+      d_ray_d_uv->col(1) = d_ray_d_m.col(1) / params_[1];
+    }
+    return true;
+  }
+
+ private:
+  bool valid_given_d1(const Vec3<Scalar>& X, const Scalar& d1) const {
+    using std::sqrt;
+    const Scalar xi = params_[4], alpha = params_[5];
+    if (!(d1 > Scalar(0))) return false;
+    const Scalar w1 = alpha <= Scalar(0.5) ? alpha / (Scalar(1) - alpha) : (Scalar(1) - alpha) / alpha;
+    const Scalar w2 = (w1 + xi) / sqrt(Scalar(2) * w1 * xi + xi * xi + Scalar(1));
+    return X[2] > -w2 * d1;
+  }
+
+  Params params_;
+};
+
+}  // namespace conica

@@ -1,0 +1,132 @@
+// conica/models/eucm.hpp — the Enhanced Unified Camera Model.
+//
+// B. Khomutenko, G. Garcia, P. Martinet, "An Enhanced Unified Camera Model",
+// IEEE RA-L 1(1), 2016. Equation numbers below are the paper's.
+//
+// Parameters: fu fv u0 v0 alpha beta, with alpha in [0, 1] and beta > 0.
+//
+//   rho = sqrt(beta (x^2 + y^2) + z^2),  eta = alpha rho + (1 - alpha) z   (eq. 11, 20)
+//   m = (x / eta, y / eta),  p = K m                                        (eq. 11)
+//
+// The points X / eta form the projection surface eta(X) = 1 (eq. 17), a
+// quadric of revolution through (0, 0, 1): a hyperbola for alpha < 0.5, a
+// parabola at 0.5, an ellipse above (eq. 25-26).
+//
+// Validity (one predicate, `valid`): eta > 0, and for alpha > 0.5 also
+// z / eta >= (alpha - 1) / (2 alpha - 1): past the widest point of the ellipse
+// the surface turns back and two rays would share a pixel (eq. 39, Fig. 4).
+// Unprojection is valid where 1 - (2 alpha - 1) beta r^2 >= 0 (eq. 38).
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <string>
+
+#include "conica/models/detail/eucm_lift.hpp"
+#include "conica/models/detail/intrinsics.hpp"
+#include "conica/types.hpp"
+
+namespace conica {
+
+template <typename Scalar_ = double>
+class EUCM {
+ public:
+  using Scalar = Scalar_;
+  static constexpr int kNumParams = 6;
+  static constexpr const char* kName = "eucm";
+  static constexpr const char* kClassName = "EUCM";
+  static constexpr std::array<const char*, kNumParams> kParamNames = {"fu", "fv", "u0", "v0",
+                                                                     "alpha", "beta"};
+  using Params = VecN<Scalar, kNumParams>;
+
+  explicit EUCM(const Params& params) : params_(params) {}
+  const Params& params() const { return params_; }
+
+  /// Parameter domain: common checks, alpha in [0, 1], beta > 0.
+  static bool params_valid(const Params& p, std::string* why = nullptr) {
+    if (!detail::check_common_params(p, kParamNames, why)) return false;
+    const double alpha = detail::scalar_part(p[4]), beta = detail::scalar_part(p[5]);
+    if (!(alpha >= 0.0 && alpha <= 1.0)) return detail::domain_error(why, "alpha", alpha, "in [0, 1]");
+    if (!(beta > 0.0)) return detail::domain_error(why, "beta", beta, "> 0");
+    return true;
+  }
+
+  /// eta(X) of eq. 20; X / eta(X) lies on the projection surface (eq. 17-19).
+  Scalar eta(const Vec3<Scalar>& X) const {
+    using std::sqrt;
+    const Scalar alpha = params_[4], beta = params_[5];
+    return alpha * sqrt(beta * (X[0] * X[0] + X[1] * X[1]) + X[2] * X[2]) + (Scalar(1) - alpha) * X[2];
+  }
+
+  /// The validity predicate of the projection (see the header comment).
+  bool valid(const Vec3<Scalar>& X) const { return valid_given_eta(X, eta(X)); }
+
+  /// Projects X (eq. 11). Jacobians (eq. 50) are computed only when asked.
+  bool project(const Vec3<Scalar>& X, Vec2<Scalar>& uv, Mat23<Scalar>* d_uv_d_X = nullptr,
+               Mat2N<Scalar, kNumParams>* d_uv_d_params = nullptr) const {
+    using std::sqrt;
+    const Scalar alpha = params_[4], beta = params_[5], gamma = Scalar(1) - alpha;
+    const Scalar &x = X[0], &y = X[1], &z = X[2];
+    const Scalar r2 = x * x + y * y;
+    const Scalar rho = sqrt(beta * r2 + z * z);  // eq. 11
+    const Scalar eta = alpha * rho + gamma * z;  // eq. 20
+    if (!valid_given_eta(X, eta)) {
+      uv.setConstant(detail::quiet_nan<Scalar>());
+      return false;
+    }
+    const Vec2<Scalar> m(x / eta, y / eta);
+    uv = detail::pixel_from_normalized(params_, m);
+    if (d_uv_d_X) {  // eq. 49-50
+      const Scalar k = alpha * beta / (eta * eta * rho);
+      const Scalar kz = (gamma + alpha * z / rho) / (eta * eta);
+      Mat23<Scalar> d_m_d_X;
+      d_m_d_X << Scalar(1) / eta - k * x * x, -k * x * y, -x * kz,  //
+          -k * x * y, Scalar(1) / eta - k * y * y, -y * kz;
+      *d_uv_d_X = detail::scale_by_focal(params_, d_m_d_X);
+    }
+    if (d_uv_d_params) {
+      // d eta / d alpha = rho - z,  d eta / d beta = alpha r^2 / (2 rho).
+      const Scalar d_eta_d_alpha = rho - z, d_eta_d_beta = alpha * r2 / (Scalar(2) * rho);
+      Eigen::Matrix<Scalar, 2, 2> d_m_d_shape;
+      d_m_d_shape << -m[0] / eta * d_eta_d_alpha, -m[0] / eta * d_eta_d_beta,  //
+          -m[1] / eta * d_eta_d_alpha, -m[1] / eta * d_eta_d_beta;
+      detail::fill_d_uv_d_params(params_, m, d_m_d_shape, *d_uv_d_params);
+    }
+    return true;
+  }
+
+  /// Unit ray through pixel uv by the closed-form inverse (eq. 31, 37).
+  bool unproject(const Vec2<Scalar>& uv, Vec3<Scalar>& ray, Mat32<Scalar>* d_ray_d_uv = nullptr) const {
+    const Vec2<Scalar> m = detail::normalized_from_pixel(params_, uv);
+    const Scalar r2 = m.squaredNorm();
+    Scalar mz, dz_dr2;
+    if (!detail::eucm_lift_z(params_[4], params_[5], r2, mz, d_ray_d_uv ? &dz_dr2 : nullptr)) {
+      ray.setConstant(detail::quiet_nan<Scalar>());
+      return false;
+    }
+    const Vec3<Scalar> p(m[0], m[1], mz);  // eq. 31: a point of the projection surface
+    Eigen::Matrix<Scalar, 3, 3> d_ray_d_p;
+    ray = detail::normalized(p, d_ray_d_uv ? &d_ray_d_p : nullptr);
+    if (d_ray_d_uv) {
+      Mat32<Scalar> d_p_d_uv;
+      d_p_d_uv << Scalar(1) / params_[0], Scalar(0),  //
+          Scalar(0), Scalar(1) / params_[1],          //
+          Scalar(2) * m[0] * dz_dr2 / params_[0], Scalar(2) * m[1] * dz_dr2 / params_[1];
+      *d_ray_d_uv = d_ray_d_p * d_p_d_uv;
+    }
+    return true;
+  }
+
+ private:
+  bool valid_given_eta(const Vec3<Scalar>& X, const Scalar& eta) const {
+    if (!(eta > Scalar(0))) return false;
+    const Scalar alpha = params_[4];
+    if (alpha <= Scalar(0.5)) return true;
+    // z / eta >= (alpha - 1) / (2 alpha - 1), multiplied through by the positive eta (2 alpha - 1).
+    return X[2] * (Scalar(2) * alpha - Scalar(1)) >= (alpha - Scalar(1)) * eta;
+  }
+
+  Params params_;
+};
+
+}  // namespace conica

@@ -1,0 +1,232 @@
+// conica/models/kannala_brandt.hpp — the Kannala-Brandt model with four
+// coefficients (J. Kannala, S. Brandt, IEEE TPAMI 28(8), 2006; the paper's
+// ref. [1]), as OpenCV's fisheye module and Kalibr's "equidistant" use it.
+//
+// Parameters: fu fv u0 v0 k1 k2 k3 k4.
+//
+//   theta = atan2(r, z) with r = sqrt(x^2 + y^2)   (so rays past 90 deg project)
+//   theta_d = theta (1 + k1 theta^2 + k2 theta^4 + k3 theta^6 + k4 theta^8)
+//   m = theta_d (x, y) / r,  p = K m
+//
+// Validity: X != 0 and theta below the first fold of theta_d(theta) and below
+// pi (straight back the direction of (x, y) / r is undefined). Unprojection
+// solves theta_d(theta) = |m| by safeguarded Newton to 1e-10 px.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <string>
+
+#include "conica/models/detail/fold.hpp"
+#include "conica/models/detail/intrinsics.hpp"
+#include "conica/models/detail/iterative.hpp"
+#include "conica/types.hpp"
+
+namespace conica {
+
+template <typename Scalar_ = double>
+class KannalaBrandt4 {
+ public:
+  using Scalar = Scalar_;
+  static constexpr int kNumParams = 8;
+  static constexpr const char* kName = "kb4";
+  static constexpr const char* kClassName = "KannalaBrandt4";
+  static constexpr std::array<const char*, kNumParams> kParamNames = {"fu", "fv", "u0", "v0",
+                                                                     "k1", "k2", "k3", "k4"};
+  using Params = VecN<Scalar, kNumParams>;
+
+  explicit KannalaBrandt4(const Params& params)
+      : params_(params), theta_max_(compute_theta_max(params)) {}
+  const Params& params() const { return params_; }
+
+  static bool params_valid(const Params& p, std::string* why = nullptr) {
+    return detail::check_common_params(p, kParamNames, why);
+  }
+
+  /// The largest ray angle from the optical axis that projects validly.
+  double theta_max() const { return theta_max_; }
+
+  bool valid(const Vec3<Scalar>& X) const {
+    using std::atan2;
+    using std::sqrt;
+    const Scalar r = sqrt(X[0] * X[0] + X[1] * X[1]);
+    return (r > Scalar(0) || X[2] > Scalar(0)) && atan2(r, X[2]) < Scalar(theta_max_);
+  }
+
+  bool project(const Vec3<Scalar>& X, Vec2<Scalar>& uv, Mat23<Scalar>* d_uv_d_X = nullptr,
+               Mat2N<Scalar, kNumParams>* d_uv_d_params = nullptr) const {
+    using std::atan2;
+    using std::sqrt;
+    const Scalar &x = X[0], &y = X[1], &z = X[2];
+    const Scalar r2 = x * x + y * y, r = sqrt(r2);
+    if (!(r > Scalar(0) || z > Scalar(0))) {
+      uv.setConstant(detail::quiet_nan<Scalar>());
+      return false;
+    }
+    const Scalar theta = atan2(r, z);
+    if (!(theta < Scalar(theta_max_))) {
+      uv.setConstant(detail::quiet_nan<Scalar>());
+      return false;
+    }
+    // m = P(theta) g (x, y) with P = theta_d / theta and g = theta / r.
+    Scalar g, dg_dr_over_r;
+    theta_over_r(r, z, theta, g, dg_dr_over_r);
+    const Scalar t2 = theta * theta;
+    const Scalar P = poly(t2);
+    const Vec2<Scalar> m(P * g * x, P * g * y);
+    uv = detail::pixel_from_normalized(params_, m);
+    if (d_uv_d_X) {
+      // dP/dX = Q(theta) theta dtheta/dX with Q = P'(theta) / theta and
+      // theta dtheta/dx = g z x / rho^2, theta dtheta/dz = -g r^2 / rho^2.
+      const Scalar rho2 = r2 + z * z;
+      const Scalar Q = poly_derivative_over_theta(t2);
+      const Vec3<Scalar> d_P(Q * g * g * z * x / rho2, Q * g * g * z * y / rho2, -Q * g * g * r2 / rho2);
+      const Vec3<Scalar> d_g(dg_dr_over_r * x, dg_dr_over_r * y, -Scalar(1) / rho2);
+      const Vec3<Scalar> d_Pg = d_P * g + P * d_g;
+      Mat23<Scalar> d_m_d_X;
+      d_m_d_X.row(0) = x * d_Pg.transpose();
+      d_m_d_X.row(1) = y * d_Pg.transpose();
+      d_m_d_X(0, 0) += P * g;
+      d_m_d_X(1, 1) += P * g;
+      *d_uv_d_X = detail::scale_by_focal(params_, d_m_d_X);
+    }
+    if (d_uv_d_params) {
+      Eigen::Matrix<Scalar, 2, 4> d_m_d_k;
+      Scalar power = t2;
+      for (int i = 0; i < 4; ++i, power *= t2) {
+        d_m_d_k(0, i) = g * x * power;
+        d_m_d_k(1, i) = g * y * power;
+      }
+      detail::fill_d_uv_d_params(params_, m, d_m_d_k, *d_uv_d_params);
+    }
+    return true;
+  }
+
+  bool unproject(const Vec2<Scalar>& uv, Vec3<Scalar>& ray, Mat32<Scalar>* d_ray_d_uv = nullptr) const {
+    using std::cos;
+    using std::sin;
+    using std::sqrt;
+    const Vec2<Scalar> m = detail::normalized_from_pixel(params_, uv);
+    const Scalar theta_d = sqrt(m.squaredNorm());
+    Scalar theta;
+    if (!solve_theta(theta_d, theta)) {
+      ray.setConstant(detail::quiet_nan<Scalar>());
+      return false;
+    }
+    // ray = (s mx, s my, cos theta) with s = sin(theta) / theta_d = sinc(theta) / P(theta).
+    const Scalar t2 = theta * theta;
+    const Scalar P = poly(t2);
+    Scalar sinc, dsinc_over_theta;
+    sinc_and_derivative(theta, sinc, dsinc_over_theta);
+    const Scalar s = sinc / P;
+    ray << s * m[0], s * m[1], cos(theta);
+    if (d_ray_d_uv) {
+      // d theta / d theta_d = 1 / f' with f' = d theta_d / d theta;
+      // (ds/dtheta) / theta = (dsinc_over_theta P - sinc Q) / P^2.
+      const Scalar Q = poly_derivative_over_theta(t2);
+      const Scalar f_prime = P + t2 * Q;
+      const Scalar ds_over_theta = (dsinc_over_theta * P - sinc * Q) / (P * P);
+      // d s / d m_j = (ds/dtheta) (1 / f') m_j / theta_d = ds_over_theta / (P f') m_j
+      const Scalar c = ds_over_theta / (P * f_prime);
+      Mat32<Scalar> d_ray_d_m;
+      for (int j = 0; j < 2; ++j) {
+        d_ray_d_m(0, j) = c * m[j] * m[0];
+        d_ray_d_m(1, j) = c * m[j] * m[1];
+        d_ray_d_m(2, j) = -s * m[j] / f_prime;  // -sin(theta) dtheta/dm_j
+        d_ray_d_m(j, j) += s;
+      }
+      d_ray_d_uv->col(0) = d_ray_d_m.col(0) / params_[0];
+      d_ray_d_uv->col(1) = d_ray_d_m.col(1) / params_[1];
+    }
+    return true;
+  }
+
+ private:
+  /// Below this ratio r / z the closed forms of theta / r and of sinc lose
+  /// digits to cancellation; their Taylor series are exact to double there.
+  static constexpr double kSmallAngle = 1e-2;
+
+  /// P(theta) = theta_d / theta = 1 + k1 t2 + k2 t2^2 + k3 t2^3 + k4 t2^4.
+  Scalar poly(const Scalar& t2) const {
+    return Scalar(1) + t2 * (params_[4] + t2 * (params_[5] + t2 * (params_[6] + t2 * params_[7])));
+  }
+
+  /// Q(theta) = P'(theta) / theta = 2 k1 + 4 k2 t2 + 6 k3 t2^2 + 8 k4 t2^3.
+  Scalar poly_derivative_over_theta(const Scalar& t2) const {
+    return Scalar(2) * params_[4] +
+           t2 * (Scalar(4) * params_[5] + t2 * (Scalar(6) * params_[6] + t2 * Scalar(8) * params_[7]));
+  }
+
+  /// g = theta / r and (dg/dr) / r, with the Taylor series near the axis.
+  static void theta_over_r(const Scalar& r, const Scalar& z, const Scalar& theta, Scalar& g,
+                           Scalar& dg_dr_over_r) {
+    if (z > Scalar(0) && r < Scalar(kSmallAngle) * z) {
+      const Scalar t = r / z, t2 = t * t, iz = Scalar(1) / z;
+      // atan(t)/t = 1 - t^2/3 + t^4/5 - t^6/7;  (t/(1+t^2) - atan t)/t^3 = -2/3 + 4t^2/5 - 6t^4/7 + 8t^6/9
+      g = iz * (Scalar(1) + t2 * (Scalar(-1.0 / 3) + t2 * (Scalar(1.0 / 5) + t2 * Scalar(-1.0 / 7))));
+      dg_dr_over_r = iz * iz * iz *
+                     (Scalar(-2.0 / 3) + t2 * (Scalar(4.0 / 5) + t2 * (Scalar(-6.0 / 7) + t2 * Scalar(8.0 / 9))));
+    } else {
+      const Scalar rho2 = r * r + z * z;
+      g = theta / r;
+      dg_dr_over_r = (r * z / rho2 - theta) / (r * r * r);
+    }
+  }
+
+  /// sin(theta) / theta and (d/dtheta (sin theta / theta)) / theta.
+  static void sinc_and_derivative(const Scalar& theta, Scalar& sinc, Scalar& dsinc_over_theta) {
+    using std::cos;
+    using std::sin;
+    if (theta < Scalar(kSmallAngle)) {
+      const Scalar t2 = theta * theta;
+      sinc = Scalar(1) + t2 * (Scalar(-1.0 / 6) + t2 * (Scalar(1.0 / 120) + t2 * Scalar(-1.0 / 5040)));
+      dsinc_over_theta = Scalar(-1.0 / 3) + t2 * (Scalar(1.0 / 30) + t2 * (Scalar(-1.0 / 840) + t2 * Scalar(1.0 / 45360)));
+    } else {
+      sinc = sin(theta) / theta;
+      dsinc_over_theta = (theta * cos(theta) - sin(theta)) / (theta * theta * theta);
+    }
+  }
+
+  /// theta in [0, theta_max) with theta_d(theta) = target, by the safeguarded
+  /// 1-D solver on doubles, then one Newton step in Scalar (which for Jets
+  /// carries d theta / d target = 1 / theta_d'(theta)).
+  bool solve_theta(const Scalar& target, Scalar& theta) const {
+    const double want = detail::scalar_part(target);
+    if (!(want < theta_d_of(theta_max_))) return false;
+    const double tol = detail::normalized_tolerance(
+        std::max(detail::scalar_part(params_[0]), detail::scalar_part(params_[1])), want);
+    double t;
+    auto f_and_df = [this](double x, double& f, double& df) {
+      f = theta_d_of(x);
+      const double x2 = x * x;
+      df = detail::scalar_part(poly(Scalar(x2)) + Scalar(x2) * poly_derivative_over_theta(Scalar(x2)));
+    };
+    if (!detail::solve_increasing(f_and_df, want, 0.0, theta_max_, 0.5 * tol, t)) return false;
+    const Scalar t0(t), t2 = t0 * t0;
+    theta = t0 - (t0 * poly(t2) - target) / (poly(t2) + t2 * poly_derivative_over_theta(t2));
+    return true;
+  }
+
+  double theta_d_of(double theta) const {
+    const double t2 = theta * theta;
+    double p = 0;
+    for (int i = 7; i >= 4; --i) p = t2 * (detail::scalar_part(params_[i]) + p);
+    return theta * (1 + p);
+  }
+
+  static double compute_theta_max(const Params& p) {
+    const double k1 = detail::scalar_part(p[4]), k2 = detail::scalar_part(p[5]);
+    const double k3 = detail::scalar_part(p[6]), k4 = detail::scalar_part(p[7]);
+    auto d_theta_d = [=](double t) {  // d theta_d / d theta
+      const double t2 = t * t;
+      return 1 + t2 * (3 * k1 + t2 * (5 * k2 + t2 * (7 * k3 + t2 * 9 * k4)));
+    };
+    constexpr double kPi = 3.14159265358979323846;
+    return std::min(kPi, detail::first_nonpositive(d_theta_d, 1e-6, kPi, 4096, false));
+  }
+
+  Params params_;
+  double theta_max_;
+};
+
+}  // namespace conica

@@ -1,0 +1,116 @@
+// conica/models/pinhole.hpp — the pinhole camera with OpenCV's distortion
+// (the paper's eq. 1-5): rational radial k1..k6 and tangential p1, p2.
+// All-zero distortion is the plain pinhole of eq. 1.
+//
+// Parameters (OpenCV's order): fu fv u0 v0 k1 k2 p1 p2 k3 k4 k5 k6.
+//
+//   m = (x / z, y / z)                                  (eq. 3)
+//   md = D(r) m + delta(m)   (detail/radial_tangential.hpp, eq. 4-5)
+//   p = K md                                            (eq. 2)
+//
+// Validity: z > 0 and r^2 below the first fold of r D(r). Unprojection is
+// Newton's method to 1e-10 px, reported as invalid if it does not converge.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <string>
+
+#include "conica/models/detail/intrinsics.hpp"
+#include "conica/models/detail/iterative.hpp"
+#include "conica/models/detail/radial_tangential.hpp"
+#include "conica/types.hpp"
+
+namespace conica {
+
+template <typename Scalar_ = double>
+class Pinhole {
+ public:
+  using Scalar = Scalar_;
+  static constexpr int kNumParams = 12;
+  static constexpr const char* kName = "pinhole";
+  static constexpr const char* kClassName = "Pinhole";
+  static constexpr std::array<const char*, kNumParams> kParamNames = {
+      "fu", "fv", "u0", "v0", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"};
+  using Params = VecN<Scalar, kNumParams>;
+
+  explicit Pinhole(const Params& params) : params_(params), distortion_(coeffs(params)) {}
+  const Params& params() const { return params_; }
+
+  static bool params_valid(const Params& p, std::string* why = nullptr) {
+    return detail::check_common_params(p, kParamNames, why);
+  }
+
+  /// The largest r^2 = (x^2 + y^2) / z^2 that projects validly.
+  double fold_r2() const { return distortion_.fold_r2(); }
+
+  bool valid(const Vec3<Scalar>& X) const {
+    return X[2] > Scalar(0) && distortion_.valid_r2((X[0] * X[0] + X[1] * X[1]) / (X[2] * X[2]));
+  }
+
+  bool project(const Vec3<Scalar>& X, Vec2<Scalar>& uv, Mat23<Scalar>* d_uv_d_X = nullptr,
+               Mat2N<Scalar, kNumParams>* d_uv_d_params = nullptr) const {
+    if (!valid(X)) {
+      uv.setConstant(detail::quiet_nan<Scalar>());
+      return false;
+    }
+    const Scalar iz = Scalar(1) / X[2];
+    const Vec2<Scalar> m(X[0] * iz, X[1] * iz);  // eq. 3
+    Mat22<Scalar> d_md_d_m;
+    Eigen::Matrix<Scalar, 2, 8> d_md_d_c;
+    const Vec2<Scalar> md = distortion_.distort(m, d_uv_d_X ? &d_md_d_m : nullptr,
+                                                d_uv_d_params ? &d_md_d_c : nullptr);
+    uv = detail::pixel_from_normalized(params_, md);
+    if (d_uv_d_X) {
+      Mat23<Scalar> d_m_d_X;
+      d_m_d_X << iz, Scalar(0), -m[0] * iz,  //
+          Scalar(0), iz, -m[1] * iz;
+      *d_uv_d_X = detail::scale_by_focal(params_, Mat23<Scalar>(d_md_d_m * d_m_d_X));
+    }
+    if (d_uv_d_params) {
+      Eigen::Matrix<Scalar, 2, kNumParams - 4> d_md_d_shape;
+      for (int i = 0; i < kNumParams - 4; ++i) d_md_d_shape.col(i) = d_md_d_c.col(kCoeffOfParam[i]);
+      detail::fill_d_uv_d_params(params_, md, d_md_d_shape, *d_uv_d_params);
+    }
+    return true;
+  }
+
+  bool unproject(const Vec2<Scalar>& uv, Vec3<Scalar>& ray, Mat32<Scalar>* d_ray_d_uv = nullptr) const {
+    const Vec2<Scalar> md = detail::normalized_from_pixel(params_, uv);
+    const double tol = detail::normalized_tolerance(
+        std::max(detail::scalar_part(params_[0]), detail::scalar_part(params_[1])),
+        std::hypot(detail::scalar_part(md[0]), detail::scalar_part(md[1])));
+    Vec2<Scalar> m;
+    Mat22<Scalar> d_md_d_m;
+    if (!distortion_.undistort(md, m, tol, &d_md_d_m)) {
+      ray.setConstant(detail::quiet_nan<Scalar>());
+      return false;
+    }
+    Eigen::Matrix<Scalar, 3, 3> d_ray_d_p;
+    ray = detail::normalized(Vec3<Scalar>(m[0], m[1], Scalar(1)), d_ray_d_uv ? &d_ray_d_p : nullptr);
+    if (d_ray_d_uv) {
+      const Mat22<Scalar> d_m_d_md = d_md_d_m.inverse();
+      Mat22<Scalar> d_m_d_uv;
+      d_m_d_uv.col(0) = d_m_d_md.col(0) / params_[0];
+      d_m_d_uv.col(1) = d_m_d_md.col(1) / params_[1];
+      *d_ray_d_uv = d_ray_d_p.template leftCols<2>() * d_m_d_uv;
+    }
+    return true;
+  }
+
+ private:
+  // Where each of params 4..11 (k1 k2 p1 p2 k3 k4 k5 k6) sits among the
+  // coefficients of RadialTangential (k1..k6, p1, p2).
+  static constexpr std::array<int, kNumParams - 4> kCoeffOfParam = {0, 1, 6, 7, 2, 3, 4, 5};
+
+  static typename detail::RadialTangential<Scalar>::Coeffs coeffs(const Params& p) {
+    typename detail::RadialTangential<Scalar>::Coeffs c;
+    for (int i = 0; i < kNumParams - 4; ++i) c[kCoeffOfParam[i]] = p[4 + i];
+    return c;
+  }
+
+  Params params_;
+  detail::RadialTangential<Scalar> distortion_;
+};
+
+}  // namespace conica

@@ -1,0 +1,120 @@
+"""The YAML camera file.
+
+::
+
+    model: eucm                 # a registered model name
+    image_size: [1296, 966]     # width, height in pixels
+    params:                     # every parameter of the model, by name
+      fu: 340.1
+      ...
+
+Other top-level blocks (``stddev``, ``calibration``, ...) are kept as they
+are in :attr:`CameraFile.extra` and written back by :func:`save`. Every
+problem is reported as a :class:`CameraFileError` naming the file and the field.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+from typing import Any, Union
+
+import numpy as np
+import yaml
+
+from .atomic import write_text_atomic
+from .models import MODELS, CameraModel
+
+__all__ = ["CameraFileError", "load", "save", "load_with_extra"]
+
+PathLike = Union[str, os.PathLike]
+_REQUIRED = ("model", "image_size", "params")
+
+
+class CameraFileError(ValueError):
+    """A camera file that cannot be read; the message names the file and field."""
+
+    def __init__(self, path: PathLike, field: str, problem: str) -> None:
+        self.path, self.field, self.problem = str(path), field, problem
+        where = f"{path}: field '{field}'" if field else f"{path}"
+        super().__init__(f"{where}: {problem}")
+
+
+def _number(path: PathLike, field: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise CameraFileError(path, field, f"expected a number, got {value!r}")
+    if not math.isfinite(value):
+        raise CameraFileError(path, field, f"expected a finite number, got {value!r}")
+    return float(value)
+
+
+def load_with_extra(path: PathLike):
+    """The camera in ``path`` and the file's other top-level blocks (a dict)."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as e:
+        raise CameraFileError(path, "", f"cannot read the file ({e.strerror})") from None
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise CameraFileError(path, "", f"not valid YAML ({e})") from None
+    if not isinstance(doc, dict):
+        raise CameraFileError(path, "", "expected a mapping with model, image_size and params")
+    for key in _REQUIRED:
+        if key not in doc:
+            raise CameraFileError(path, key, "missing")
+
+    name = doc["model"]
+    if name not in MODELS:
+        raise CameraFileError(path, "model", f"unknown model {name!r} (known: {', '.join(MODELS)})")
+    cls = MODELS[name]
+
+    size = doc["image_size"]
+    if (not isinstance(size, (list, tuple)) or len(size) != 2
+            or not all(isinstance(s, int) and not isinstance(s, bool) and s > 0 for s in size)):
+        raise CameraFileError(path, "image_size", f"expected [width, height] of whole numbers > 0, got {size!r}")
+
+    params = doc["params"]
+    if not isinstance(params, dict):
+        raise CameraFileError(path, "params", f"expected a mapping of parameter name to value, got {params!r}")
+    missing = [n for n in cls.param_names if n not in params]
+    if missing:
+        raise CameraFileError(path, f"params.{missing[0]}", f"missing (model {name} needs {' '.join(cls.param_names)})")
+    extra = [n for n in params if n not in cls.param_names]
+    if extra:
+        raise CameraFileError(path, f"params.{extra[0]}", f"not a parameter of model {name} ({' '.join(cls.param_names)})")
+    values = [_number(path, f"params.{n}", params[n]) for n in cls.param_names]
+    why = cls._core_class.check_params(np.array(values))
+    if why:
+        field = why.split(" ", 1)[0]
+        raise CameraFileError(path, f"params.{field}", why)
+    cam = cls.from_params(values, size=tuple(size))
+    return cam, {k: v for k, v in doc.items() if k not in _REQUIRED}
+
+
+def load(path: PathLike) -> CameraModel:
+    """The camera in the YAML camera file ``path``."""
+    return load_with_extra(path)[0]
+
+
+def save(camera: CameraModel, path: PathLike, **extra: Any) -> None:
+    """Writes ``camera`` (and any ``extra`` top-level blocks) to ``path``
+    atomically. The camera must have a size."""
+    if camera.size is None:
+        raise ValueError(f"{path}: the camera has no image size; construct it with size=(width, height)")
+    doc = {"model": camera.model, "image_size": list(camera.size), "params": camera.params_dict()}
+    for key, value in extra.items():
+        if key in _REQUIRED:
+            raise ValueError(f"{path}: '{key}' is written from the camera itself")
+        doc[key] = value
+    write_text_atomic(path, yaml.dump(doc, Dumper=_Dumper, sort_keys=False))
+
+
+class _Dumper(yaml.SafeDumper):
+    """Block mappings, flow lists ([w, h]), numpy scalars as plain numbers."""
+
+
+_Dumper.add_representer(list, lambda d, v: d.represent_sequence("tag:yaml.org,2002:seq", v, flow_style=True))
+_Dumper.add_representer(np.float64, lambda d, v: d.represent_float(float(v)))
+_Dumper.add_representer(np.int64, lambda d, v: d.represent_int(int(v)))
