@@ -73,6 +73,8 @@ void bind_model(nb::module_& m, int id) {
   cls.attr("name") = Camera::kName;
   cls.attr("id") = id;
   cls.attr("param_names") = nb::tuple(nb::cast(names));
+  cls.attr("lower_bounds") = nb::tuple(nb::cast(std::vector<double>(Camera::kLowerBounds.begin(), Camera::kLowerBounds.end())));
+  cls.attr("upper_bounds") = nb::tuple(nb::cast(std::vector<double>(Camera::kUpperBounds.begin(), Camera::kUpperBounds.end())));
 
   cls.def("__init__",
           [](Camera* self, const ParamVector& p) {

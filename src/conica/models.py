@@ -47,6 +47,8 @@ class CameraModel:
     model: str = ""
     model_id: int = 0
     param_names: Tuple[str, ...] = ()
+    lower_bounds: Tuple[float, ...] = ()  #: closed bounds for an optimiser, in param order
+    upper_bounds: Tuple[float, ...] = ()
     _core_class: Any = None
 
     def __init__(self, *, size: Optional[Sequence[int]] = None, **params: float) -> None:
@@ -168,6 +170,8 @@ def _make_class(core_class: Any) -> type:
         "model": core_class.name,
         "model_id": int(core_class.id),
         "param_names": names,
+        "lower_bounds": tuple(core_class.lower_bounds),
+        "upper_bounds": tuple(core_class.upper_bounds),
         "_core_class": core_class,
         "__doc__": doc,
         "__module__": "conica",

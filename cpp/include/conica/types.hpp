@@ -13,6 +13,9 @@
 
 namespace conica {
 
+/// +infinity, for parameter bounds.
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
 template <typename S> using Vec2 = Eigen::Matrix<S, 2, 1>;
 template <typename S> using Vec3 = Eigen::Matrix<S, 3, 1>;
 template <typename S> using Mat22 = Eigen::Matrix<S, 2, 2, Eigen::RowMajor>;

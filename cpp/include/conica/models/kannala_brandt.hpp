@@ -34,6 +34,11 @@ class KannalaBrandt4 {
   static constexpr std::array<const char*, kNumParams> kParamNames = {"fu", "fv", "u0", "v0",
                                                                      "k1", "k2", "k3", "k4"};
   using Params = VecN<Scalar, kNumParams>;
+  /// Closed bounds of each parameter for an optimiser (params_valid is the
+  /// exact domain; bounds that params_valid excludes, such as fu = 0, are
+  /// never reached by a converging solve).
+  static constexpr std::array<double, kNumParams> kLowerBounds = {0, 0, -kInf, -kInf, -kInf, -kInf, -kInf, -kInf};
+  static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf};
 
   explicit KannalaBrandt4(const Params& params)
       : params_(params), theta_max_(compute_theta_max(params)) {}

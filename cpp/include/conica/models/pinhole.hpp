@@ -33,6 +33,11 @@ class Pinhole {
   static constexpr std::array<const char*, kNumParams> kParamNames = {
       "fu", "fv", "u0", "v0", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"};
   using Params = VecN<Scalar, kNumParams>;
+  /// Closed bounds of each parameter for an optimiser (params_valid is the
+  /// exact domain; bounds that params_valid excludes, such as fu = 0, are
+  /// never reached by a converging solve).
+  static constexpr std::array<double, kNumParams> kLowerBounds = {0, 0, -kInf, -kInf, -kInf, -kInf, -kInf, -kInf, -kInf, -kInf, -kInf, -kInf};
+  static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf};
 
   explicit Pinhole(const Params& params) : params_(params), distortion_(coeffs(params)) {}
   const Params& params() const { return params_; }

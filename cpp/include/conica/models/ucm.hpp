@@ -32,6 +32,11 @@ class UCM {
   static constexpr const char* kClassName = "UCM";
   static constexpr std::array<const char*, kNumParams> kParamNames = {"fu", "fv", "u0", "v0", "xi"};
   using Params = VecN<Scalar, kNumParams>;
+  /// Closed bounds of each parameter for an optimiser (params_valid is the
+  /// exact domain; bounds that params_valid excludes, such as fu = 0, are
+  /// never reached by a converging solve).
+  static constexpr std::array<double, kNumParams> kLowerBounds = {0, 0, -kInf, -kInf, 0};
+  static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, kInf};
 
   explicit UCM(const Params& params) : params_(params) {}
   const Params& params() const { return params_; }

@@ -32,6 +32,11 @@ class UCMD {
   static constexpr std::array<const char*, kNumParams> kParamNames = {
       "fu", "fv", "u0", "v0", "xi", "k1", "k2", "k3", "k4", "k5"};
   using Params = VecN<Scalar, kNumParams>;
+  /// Closed bounds of each parameter for an optimiser (params_valid is the
+  /// exact domain; bounds that params_valid excludes, such as fu = 0, are
+  /// never reached by a converging solve).
+  static constexpr std::array<double, kNumParams> kLowerBounds = {0, 0, -kInf, -kInf, 0, -kInf, -kInf, -kInf, -kInf, -kInf};
+  static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf};
 
   explicit UCMD(const Params& params)
       : params_(params), sphere_(unit_ucm(params[4])), distortion_(coeffs(params)) {}
