@@ -9,11 +9,12 @@ from . import eucm
 from .camera_file import CameraFileError, load, save
 from .fov import FieldOfView, field_of_view, max_ray_angle
 from .models import MODELS, CameraModel, model_class
+from .targets import Checkerboard
 from .models import DoubleSphere, EUCM, KannalaBrandt4, Pinhole, UCM, UCMD  # noqa: F401  (generated)
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "CameraFileError", "CameraModel", "DoubleSphere", "EUCM", "FieldOfView", "KannalaBrandt4", "MODELS",
+    "Checkerboard", "CameraFileError", "CameraModel", "DoubleSphere", "EUCM", "FieldOfView", "KannalaBrandt4", "MODELS",
     "Pinhole", "UCM", "UCMD", "eucm", "field_of_view", "load", "max_ray_angle", "model_class", "save",
 ]

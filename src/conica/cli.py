@@ -1,40 +1,39 @@
 """The ``conica`` command. Each subcommand is a thin wrapper of one public
-function; ``conica SUBCOMMAND --help`` is its manual."""
+function, defined in its own module under ``conica.commands`` with a
+``register(subparsers)`` that adds its parser; ``conica SUBCOMMAND --help``
+is its manual."""
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from typing import List, Optional
 
-from .camera_file import CameraFileError, load
-from .info import describe
-
-
-def _cmd_info(args: argparse.Namespace) -> int:
-    print(describe(load(args.camera)))
-    return 0
+from .camera_file import CameraFileError
+from .commands import COMMANDS
+from .errors import CommandError
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="conica", description=__doc__.split("\n")[0])
-    sub = parser.add_subparsers(dest="command", required=True)
-    info = sub.add_parser("info", help="describe a camera file: model, parameters, field of view",
-                          description="Print the model, its parameters, its field of view (the largest "
-                                      "valid ray angle and the angles at the image border and corners) "
-                                      "and, for EUCM, the conic type and the unprojection radius.")
-    info.add_argument("camera", help="a YAML camera file")
-    info.set_defaults(run=_cmd_info)
+    parser = argparse.ArgumentParser(
+        prog="conica", description="Camera models and calibration for fisheye, wide-angle and catadioptric cameras.")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for command in COMMANDS:
+        command.register(sub)
     return parser
 
 
 def main(argv: Optional[List[str]] = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        return args.run(args)
-    except CameraFileError as e:
+        return int(args.run(args) or 0)
+    except (CameraFileError, CommandError) as e:
         print(f"conica {args.command}: error: {e}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into `head` and the like
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 if __name__ == "__main__":

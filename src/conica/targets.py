@@ -1,0 +1,73 @@
+"""Calibration targets: sets of known 3-D points with ids, in the board frame.
+
+A checkerboard of ``cols x rows`` inner corners (OpenCV's ``patternSize``) and
+square side ``square`` metres. Board frame: origin at the inner corner with
+id 0, x along a row (increasing column), y down the columns (increasing row),
+z = 0 on the board, so that a board facing the camera upright has its x
+right, its y down and its z into the scene, like the camera frame. Corner
+(col, row) has id ``row * cols + col`` and sits at ``(col * s, row * s, 0)``:
+the ids run row by row, as OpenCV reports the corners of an upright board.
+
+Colours: the board has ``(cols + 1) x (rows + 1)`` squares; the square just
+outside corner 0 (towards -x, -y) is black, and colours alternate. So square
+``(i, j)`` (i = 0..cols, j = 0..rows, covering x in [(i-1) s, i s] and y in
+[(j-1) s, j s]) is black exactly when ``i + j`` is even. When ``cols + rows``
+is odd the pattern is not symmetric under a half turn, and the colours tell
+a detection's corner order from its reverse; when it is even they cannot.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Checkerboard"]
+
+
+@dataclass(frozen=True)
+class Checkerboard:
+    cols: int  #: inner corners per row
+    rows: int  #: inner corners per column
+    square: float  #: side of a square, metres
+
+    def __post_init__(self) -> None:
+        if self.cols < 2 or self.rows < 2:
+            raise ValueError(f"a checkerboard needs at least 2 x 2 inner corners, got {self.cols} x {self.rows}")
+        if not self.square > 0:
+            raise ValueError(f"square must be > 0 metres, got {self.square}")
+
+    @property
+    def kind(self) -> str:
+        return "checkerboard"
+
+    @property
+    def num_points(self) -> int:
+        return self.cols * self.rows
+
+    @property
+    def ids(self) -> np.ndarray:
+        return np.arange(self.num_points)
+
+    @property
+    def points(self) -> np.ndarray:
+        """Board-frame corner positions, ``(cols * rows, 3)``, row by row."""
+        c, r = np.meshgrid(np.arange(self.cols), np.arange(self.rows))
+        return np.stack([c.ravel() * self.square, r.ravel() * self.square, np.zeros(c.size)], axis=1)
+
+    @property
+    def symmetric(self) -> bool:
+        """True where a half turn maps the pattern onto itself (cols + rows even)."""
+        return (self.cols + self.rows) % 2 == 0
+
+    def is_black(self, x, y) -> np.ndarray:
+        """Whether board-frame points (x, y) lie on a black square; False off the board."""
+        x = np.asarray(x, dtype=np.float64) / self.square
+        y = np.asarray(y, dtype=np.float64) / self.square
+        i = np.floor(x) + 1
+        j = np.floor(y) + 1
+        on_board = (i >= 0) & (i <= self.cols) & (j >= 0) & (j <= self.rows)
+        return on_board & ((i + j) % 2 == 0)
+
+    def to_dict(self) -> dict:
+        return {"type": self.kind, "cols": self.cols, "rows": self.rows, "square": self.square}
