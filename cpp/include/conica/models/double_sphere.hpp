@@ -1,7 +1,8 @@
 // conica/models/double_sphere.hpp — the Double Sphere model (V. Usenko,
 // N. Demmel, D. Cremers, "The Double Sphere Camera Model", 3DV 2018).
 //
-// Parameters: fu fv u0 v0 xi alpha, with xi in (-1, inf) and alpha in [0, 1].
+// Parameters: fu fv u0 v0 xi alpha, with xi in (-1, 1] and alpha in [0, 1]
+// (for xi > 1 the first sphere's projection itself folds back, as UCM's).
 //
 //   d1 = |X|,  zeta = xi d1 + z,  d2 = sqrt(x^2 + y^2 + zeta^2)
 //   den = alpha d2 + (1 - alpha) zeta,  m = (x / den, y / den),  p = K m
@@ -10,9 +11,13 @@
 // the unprojection reuses EUCM's closed-form surface (eq. 37) and then lifts
 // from the second sphere to the first.
 //
-// Validity (DS paper, eq. 43-45): z > -w2 d1 with
-//   w1 = alpha / (1 - alpha) for alpha <= 0.5, (1 - alpha) / alpha otherwise,
-//   w2 = (w1 + xi) / sqrt(2 w1 xi + xi^2 + 1).
+// Validity: the second step is valid exactly where EUCM's is for (x, y, zeta)
+// with beta = 1, which reduces to zeta > -w1 d2 (>= for alpha > 0.5) with
+//   w1 = alpha / (1 - alpha) for alpha <= 0.5, (1 - alpha) / alpha otherwise;
+// for |xi| <= 1 the first step is monotonic in the ray angle, so this is the
+// whole region. (The DS paper's closed bound z > -w2 d1, w2 = (w1 + xi) /
+// sqrt(2 w1 xi + xi^2 + 1), is stricter than this geometric limit for
+// xi != 0 and is not used; tests/ and cpp/tests/ check the fold directly.)
 // Unprojection: r^2 <= 1 / (2 alpha - 1) for alpha > 0.5, and the lift from the
 // second sphere needs mz^2 + (1 - xi^2) r^2 >= 0.
 #pragma once
@@ -41,7 +46,7 @@ class DoubleSphere {
   /// exact domain; bounds that params_valid excludes, such as fu = 0, are
   /// never reached by a converging solve).
   static constexpr std::array<double, kNumParams> kLowerBounds = {0, 0, -kInf, -kInf, -1, 0};
-  static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, kInf, 1};
+  static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, 1, 1};
 
   explicit DoubleSphere(const Params& params) : params_(params) {}
   const Params& params() const { return params_; }
@@ -49,14 +54,16 @@ class DoubleSphere {
   static bool params_valid(const Params& p, std::string* why = nullptr) {
     if (!detail::check_common_params(p, kParamNames, why)) return false;
     const double xi = detail::scalar_part(p[4]), alpha = detail::scalar_part(p[5]);
-    if (!(xi > -1.0)) return detail::domain_error(why, "xi", xi, "> -1");
+    if (!(xi > -1.0 && xi <= 1.0)) return detail::domain_error(why, "xi", xi, "in (-1, 1]");
     if (!(alpha >= 0.0 && alpha <= 1.0)) return detail::domain_error(why, "alpha", alpha, "in [0, 1]");
     return true;
   }
 
   bool valid(const Vec3<Scalar>& X) const {
     using std::sqrt;
-    return valid_given_d1(X, sqrt(X.squaredNorm()));
+    const Scalar d1 = sqrt(X.squaredNorm());
+    const Scalar zeta = params_[4] * d1 + X[2];
+    return valid_given(d1, zeta, sqrt(X[0] * X[0] + X[1] * X[1] + zeta * zeta));
   }
 
   bool project(const Vec3<Scalar>& X, Vec2<Scalar>& uv, Mat23<Scalar>* d_uv_d_X = nullptr,
@@ -65,12 +72,12 @@ class DoubleSphere {
     const Scalar xi = params_[4], alpha = params_[5];
     const Scalar &x = X[0], &y = X[1], &z = X[2];
     const Scalar d1 = sqrt(X.squaredNorm());
-    if (!valid_given_d1(X, d1)) {
+    const Scalar zeta = xi * d1 + z;
+    const Scalar d2 = sqrt(x * x + y * y + zeta * zeta);
+    if (!valid_given(d1, zeta, d2)) {
       uv.setConstant(detail::quiet_nan<Scalar>());
       return false;
     }
-    const Scalar zeta = xi * d1 + z;
-    const Scalar d2 = sqrt(x * x + y * y + zeta * zeta);
     const Scalar den = alpha * d2 + (Scalar(1) - alpha) * zeta;
     const Vec2<Scalar> m(x / den, y / den);
     uv = detail::pixel_from_normalized(params_, m);
@@ -133,13 +140,11 @@ class DoubleSphere {
   }
 
  private:
-  bool valid_given_d1(const Vec3<Scalar>& X, const Scalar& d1) const {
-    using std::sqrt;
-    const Scalar xi = params_[4], alpha = params_[5];
-    if (!(d1 > Scalar(0))) return false;
-    const Scalar w1 = alpha <= Scalar(0.5) ? alpha / (Scalar(1) - alpha) : (Scalar(1) - alpha) / alpha;
-    const Scalar w2 = (w1 + xi) / sqrt(Scalar(2) * w1 * xi + xi * xi + Scalar(1));
-    return X[2] > -w2 * d1;
+  bool valid_given(const Scalar& d1, const Scalar& zeta, const Scalar& d2) const {
+    const Scalar alpha = params_[5];
+    if (!(d1 > Scalar(0) && d2 > Scalar(0))) return false;
+    if (alpha <= Scalar(0.5)) return zeta * (Scalar(1) - alpha) > -alpha * d2;  // den > 0
+    return zeta * alpha >= -(Scalar(1) - alpha) * d2;  // not past the widest point
   }
 
   Params params_;
