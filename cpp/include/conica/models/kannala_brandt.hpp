@@ -81,11 +81,12 @@ class KannalaBrandt4 {
     const Vec2<Scalar> m(P * g * x, P * g * y);
     uv = detail::pixel_from_normalized(params_, m);
     if (d_uv_d_X) {
-      // dP/dX = Q(theta) theta dtheta/dX with Q = P'(theta) / theta and
-      // theta dtheta/dx = g z x / rho^2, theta dtheta/dz = -g r^2 / rho^2.
+      // dP/dX = P'(theta) dtheta/dX = Q theta dtheta/dX with Q = P'(theta) / theta,
+      // dtheta/dx = z x / (r rho^2) and dtheta/dz = -r / rho^2, so
+      // dP/dx = Q g z x / rho^2 and dP/dz = -Q g r^2 / rho^2.
       const Scalar rho2 = r2 + z * z;
       const Scalar Q = poly_derivative_over_theta(t2);
-      const Vec3<Scalar> d_P(Q * g * g * z * x / rho2, Q * g * g * z * y / rho2, -Q * g * g * r2 / rho2);
+      const Vec3<Scalar> d_P(Q * g * z * x / rho2, Q * g * z * y / rho2, -Q * g * r2 / rho2);
       const Vec3<Scalar> d_g(dg_dr_over_r * x, dg_dr_over_r * y, -Scalar(1) / rho2);
       const Vec3<Scalar> d_Pg = d_P * g + P * d_g;
       Mat23<Scalar> d_m_d_X;
