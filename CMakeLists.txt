@@ -17,14 +17,26 @@ target_include_directories(conica INTERFACE
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(conica INTERFACE Eigen3::Eigen)
 
+# The calibration solver on Ceres: a compiled library, so that the core above
+# stays header-only and free of Ceres.
+find_package(Ceres 2.1 REQUIRED)
+add_library(conica_calib STATIC
+  cpp/src/calib/covariance.cpp
+  cpp/src/calib/problem.cpp
+  cpp/src/calib/solve.cpp
+  cpp/src/calib/validate.cpp)
+add_library(conica::calib ALIAS conica_calib)
+target_link_libraries(conica_calib PUBLIC conica Ceres::ceres)
+set_target_properties(conica_calib PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 option(CONICA_BUILD_TESTS "Build the GoogleTest suite" OFF)
 option(CONICA_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 
 if(SKBUILD)
   find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
   find_package(nanobind CONFIG REQUIRED)
-  nanobind_add_module(_core NB_STATIC cpp/python/module.cpp)
-  target_link_libraries(_core PRIVATE conica)
+  nanobind_add_module(_core NB_STATIC cpp/python/module.cpp cpp/python/calib_bindings.cpp)
+  target_link_libraries(_core PRIVATE conica conica_calib)
   install(TARGETS _core LIBRARY DESTINATION conica)
 endif()
 

@@ -194,6 +194,8 @@ void bind_model(nb::module_& m, int id) {
 
 }  // namespace
 
+void bind_calibration(nanobind::module_& m);
+
 NB_MODULE(_core, m) {
   m.doc() = "conica's C++ core: camera models (see conica.models for the Python API)";
 
@@ -225,4 +227,5 @@ NB_MODULE(_core, m) {
           return std::vector<double>(e.data(), e.data() + e.size());
         },
         nb::arg("ucm_params"));
+  bind_calibration(m);
 }

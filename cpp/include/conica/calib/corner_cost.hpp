@@ -1,0 +1,66 @@
+// conica/calib/corner_cost.hpp — the reprojection residual of one corner,
+// r = f(T X, alpha) - p in pixels (a term of eq. 52), with analytic Jacobians
+// from the model core:
+//
+//   d r / d alpha = d_uv_d_params,
+//   d r / d pose  = d_uv_d_X * d X_cam / d pose   (pose.hpp; eq. 50 for EUCM).
+//
+// Parameter blocks: the intrinsics (Camera::kNumParams, the model's order)
+// and the pose block T_cam_board (7, pose.hpp). Jacobians are row-major.
+//
+// One residual block per corner, so that Ceres' robust loss weighs each corner
+// on its own (a loss acts on a whole block). Measured on 40 frames of a 9 x 6
+// board (EUCM, DENSE_SCHUR, 2 threads): one block per frame is about twice as
+// fast without a loss (4 ms against 8 ms), but a per-corner loss inside a
+// frame's block (residuals rescaled by sqrt(rho(s) / s)) took 19 iterations
+// and 12 ms where Ceres' own Huber loss per corner takes 5 and 7 ms.
+//
+// Evaluate returns false, so that Ceres shortens the step, where the
+// intrinsics leave the model's domain or the corner projects invalidly: the
+// residual is never NaN.
+#pragma once
+
+#include <ceres/sized_cost_function.h>
+
+#include <Eigen/Core>
+
+#include "conica/calib/camera_cache.hpp"
+#include "conica/calib/pose.hpp"
+#include "conica/types.hpp"
+
+namespace conica::calib {
+
+template <typename Camera>
+class CornerCost final : public ceres::SizedCostFunction<2, Camera::kNumParams, kPoseBlockSize> {
+ public:
+  static constexpr int N = Camera::kNumParams;
+
+  CornerCost(const Eigen::Vector3d& board_point, const Eigen::Vector2d& observed_uv)
+      : board_point_(board_point), observed_uv_(observed_uv) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const Camera* camera = cached_camera<Camera>(parameters[0]);
+    if (!camera) return false;
+    double* d_r_d_params = jacobians ? jacobians[0] : nullptr;
+    double* d_r_d_pose = jacobians ? jacobians[1] : nullptr;
+    Eigen::Matrix<double, 3, kPoseBlockSize, Eigen::RowMajor> d_Xc_d_pose;
+    const Vec3<double> Xc = transform_point(parameters[1], board_point_, d_r_d_pose ? &d_Xc_d_pose : nullptr);
+    Vec2<double> uv;
+    Mat23<double> d_uv_d_X;
+    Mat2N<double, N> d_uv_d_params;
+    if (!camera->project(Xc, uv, d_r_d_pose ? &d_uv_d_X : nullptr, d_r_d_params ? &d_uv_d_params : nullptr)) {
+      return false;
+    }
+    residuals[0] = uv[0] - observed_uv_[0];
+    residuals[1] = uv[1] - observed_uv_[1];
+    if (d_r_d_params) Eigen::Map<Mat2N<double, N>>{d_r_d_params} = d_uv_d_params;
+    if (d_r_d_pose) Eigen::Map<Mat2N<double, kPoseBlockSize>>{d_r_d_pose} = d_uv_d_X * d_Xc_d_pose;
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d board_point_;
+  Eigen::Vector2d observed_uv_;
+};
+
+}  // namespace conica::calib
