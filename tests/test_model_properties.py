@@ -1,0 +1,365 @@
+"""Properties every registered camera model must have (issue 2, "what it must
+show"): round trips over the whole valid domain, invalid points flagged and
+NaN, analytic Jacobians against central differences, batch shapes, and
+construction errors. Parametrised over every sample of camera_samples.py and
+every model of conica.MODELS, so a newly registered model is covered."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+import conica
+import finite_differences as fd
+from camera_samples import SAMPLES, each_sample, samples_of
+from sampling import direction, interior_directions, plane_pixels, ray_angle, sphere_directions
+
+EPS = np.finfo(float).eps
+N_DIRECTIONS = 40_000  # about 1 direction per 0.3 square degrees of the sphere
+# Central differences, the Jacobian tests and the round trip stay this far
+# (radians) inside the outer boundary of the valid domain: a step must not
+# cross it, and at a fold the inverse loses all precision.
+FOLD_MARGIN = 1e-3
+# A ray recovered from its pixel: closed forms reach ~1e-13 here, iterative
+# inverses converge to 1e-10 px (ARCHITECTURE.md), ~1e-12 rad at f >= 100 px.
+RAY_TOL = 1e-9
+# A pixel recovered from its ray: 1e-9 px near the image, and relative to the
+# distance from the principal point far out (pixels 1e3 focal lengths out sit
+# next to the asymptote, where the ray's rounding moves them by ~1e-11 r).
+PIXEL_ATOL, PIXEL_RTOL = 1e-9, 1e-10
+JACOBIAN_RTOL = 1e-6  # issue 2: analytic vs central differences
+REL_STEP_X = 1e-6  # of |X|
+STEP_PX = 1e-3  # unprojection steps: iterative inverses are exact to 1e-10 px only
+REL_STEP_PARAMS = 1e-6  # of max(1, |p|), or less: see finite_differences.d_uv_d_params
+ROUNDING_ULPS = 64  # rounding noise of one model evaluation, in ulps of its output
+ITERATIVE_TOL_PX = 1e-10  # the convergence target of iterative unprojection
+
+# Parameter order fixed by the conventions (common brief, docs/conventions.md).
+PARAM_ORDER = {
+    "eucm": "fu fv u0 v0 alpha beta",
+    "ucm": "fu fv u0 v0 xi",
+    "ucmd": "fu fv u0 v0 xi k1 k2 k3 k4 k5",
+    "ds": "fu fv u0 v0 xi alpha",
+    "kb4": "fu fv u0 v0 k1 k2 k3 k4",
+    "pinhole": "fu fv u0 v0 k1 k2 p1 p2 k3 k4 k5 k6",
+}
+MODELS_PAST_90 = ("eucm", "ucm", "ds", "kb4")
+
+# Failures of the code under test, reported with reproductions; strict, so a fix shows.
+TANGENTIAL_UNDISTORT = (
+    "ucmd / pinhole unproject reject pixels of valid rays whose tangential terms carry |md| past the "
+    "largest radius of the radial part alone (RadialTangential::undistort's early f_hi > rd check)")
+TANGENTIAL_FOLD = (
+    "ucmd / pinhole validity checks only the radial fold; the tangential terms fold the projection "
+    "earlier (the Jacobian changes sign), two valid rays share a pixel and unproject returns the other")
+KB4_D_UV_D_X = "KannalaBrandt4 d_uv_d_X multiplies dP/dX by an extra g = theta / r"
+DS_VALIDITY_MISMATCH = (
+    "DoubleSphere unprojection accepts pixels (r^2 <= 1/(2 alpha - 1), or any r for alpha <= 0.5) whose "
+    "rays the projection rejects: the DS paper's w2 bound z > -w2 |X| is stricter than the true fold")
+
+
+def _past_90(directions: np.ndarray) -> int:
+    return int(np.count_nonzero(directions[:, 2] < 0))
+
+
+def test_every_model_has_a_sample(model):
+    assert samples_of(model), f"model {model!r} has no sample in camera_samples.SAMPLES: add one"
+
+
+@pytest.mark.parametrize("model", MODELS_PAST_90)
+def test_models_that_see_behind_have_a_sample_that_does(model):
+    assert any(s.past_90 for s in samples_of(model).values())
+
+
+def test_param_order_follows_the_conventions(model):
+    assert " ".join(conica.MODELS[model].param_names) == PARAM_ORDER[model]
+    assert conica.MODELS[model].model == model
+
+
+def test_sample_sees_past_90_exactly_when_declared(sample):
+    rays = sphere_directions(N_DIRECTIONS)
+    _, valid = sample.camera().project(rays)
+    assert (_past_90(rays[valid]) > 0) == sample.past_90
+
+
+@each_sample(xfail={"ucmd-omnidir": TANGENTIAL_UNDISTORT, "pinhole-barrel": TANGENTIAL_UNDISTORT})
+def test_every_projected_ray_unprojects(sample):
+    cam = sample.camera()
+    uv, valid = cam.project(sphere_directions(N_DIRECTIONS))
+    _, back = cam.unproject(uv[valid])
+    assert back.all(), f"{np.count_nonzero(~back)} of {len(back)} projected pixels do not unproject"
+
+
+@each_sample(xfail={"pinhole-rational": TANGENTIAL_FOLD, "ucmd-omnidir": TANGENTIAL_FOLD})
+def test_project_then_unproject_returns_the_ray(sample):
+    cam = sample.camera()
+    rays = interior_directions(cam, N_DIRECTIONS, FOLD_MARGIN)
+    uv, valid = cam.project(rays)
+    back, ok = cam.unproject(uv)
+    assert valid.all()
+    both = ok  # a pixel that does not unproject is test_every_projected_ray_unprojects's failure
+    err = np.linalg.norm(back[both] - rays[both], axis=1)
+    worst = int(np.argmax(err))
+    assert err.max() <= RAY_TOL, f"ray {rays[both][worst]} came back as {back[both][worst]}"
+    assert (_past_90(rays[both]) > 0) == sample.past_90
+
+
+def test_projection_depends_on_the_direction_only(sample):
+    cam = sample.camera()
+    rays = interior_directions(cam, 4000, FOLD_MARGIN)
+    depth = np.random.default_rng(7).uniform(-3, 3, len(rays))  # scales 1e-3 .. 1e3
+    uv, valid = cam.project(rays)
+    scaled, scaled_valid = cam.project(rays * 10.0 ** depth[:, None])
+    assert np.array_equal(valid, scaled_valid)
+    np.testing.assert_allclose(scaled, uv, rtol=1e-12, atol=1e-9)
+
+
+@each_sample(xfail={"ds-tumvi": DS_VALIDITY_MISMATCH, "ds-xi0.5-alpha0.3": DS_VALIDITY_MISMATCH})
+def test_every_unprojected_pixel_projects(sample):
+    cam = sample.camera()
+    rays, valid = cam.unproject(plane_pixels(cam))
+    _, back = cam.project(rays[valid])
+    bad = rays[valid][~back]
+    assert back.all(), (f"{len(bad)} unprojected rays do not project, at "
+                        f"{np.degrees(ray_angle(bad)).min():.3f}..{np.degrees(ray_angle(bad)).max():.3f} deg")
+
+
+def test_unproject_then_project_returns_the_pixel(sample):
+    cam = sample.camera()
+    pixels = plane_pixels(cam)
+    rays, valid = cam.unproject(pixels)
+    assert valid.any()
+    np.testing.assert_allclose(np.linalg.norm(rays[valid], axis=1), 1.0, rtol=0, atol=4 * EPS)
+    uv, ok = cam.project(rays[valid])
+    from_centre = np.linalg.norm(pixels[valid] - cam.params[2:4], axis=1)
+    err = np.linalg.norm(uv - pixels[valid], axis=1)
+    tol = PIXEL_ATOL + PIXEL_RTOL * from_centre
+    assert not (err[ok] > tol[ok]).any(), f"worst pixel error {np.max(err[ok] / tol[ok]):.3g} x tolerance"
+    assert (_past_90(rays[valid][ok]) > 0) == sample.past_90
+
+
+def test_optical_axis_is_the_principal_point(sample):
+    cam = sample.camera()
+    for scale in (1e-3, 1.0, 1e3):
+        uv, valid = cam.project(np.array([0.0, 0.0, scale]))
+        assert valid and np.array_equal(uv, cam.params[2:4])
+    ray, valid = cam.unproject(cam.params[2:4])
+    assert valid
+    np.testing.assert_allclose(ray, [0.0, 0.0, 1.0], rtol=0, atol=4 * EPS)
+
+
+def test_invalid_points_are_flagged_and_nan(sample):
+    cam = sample.camera()
+    X = np.concatenate([sphere_directions(N_DIRECTIONS), [[0.0, 0.0, 0.0], [0.0, 0.0, -1.0]]])
+    uv, valid, d_x, d_p = cam.project(X, jacobians=True)
+    assert not valid[-2], "the origin has no direction"
+    assert np.isnan(uv[~valid]).all() and np.isfinite(uv[valid]).all()
+    assert np.isnan(d_x[~valid]).all() and np.isnan(d_p[~valid]).all()
+    uv_plain, valid_plain = cam.project(X)
+    assert np.array_equal(valid_plain, valid)
+
+
+def test_pixels_without_a_ray_are_flagged_and_nan(sample):
+    cam = sample.camera()
+    rays, valid, d_ray = cam.unproject(plane_pixels(cam), jacobians=True)
+    assert np.isnan(rays[~valid]).all() and np.isfinite(rays[valid]).all()
+    assert np.isnan(d_ray[~valid]).all()
+
+
+@pytest.mark.parametrize("sample_id", ["pinhole-plain", "pinhole-rational", "eucm-alpha0", "ucm-xi0"])
+def test_perspective_models_reject_rays_at_and_behind_90(sample_id):
+    cam = SAMPLES[sample_id].camera()
+    _, valid = cam.project(np.array([[1.0, 0.0, 0.0], [0.0, 1.0, -1e-9], [0.6, 0.8, -1.0], [0.0, 0.0, -1.0]]))
+    assert not valid.any()
+
+
+@pytest.mark.parametrize("sample_id", [k for k in SAMPLES if SAMPLES[k].model == "ucm"])
+def test_ucm_boundary(sample_id):
+    # Eq. 6: the ray projects through (0, 0, -xi) onto the unit sphere while
+    # z + xi |X| > 0, i.e. cos(theta) > -xi; for xi > 1 the image folds back
+    # at the tangent from (0, 0, -xi), cos(theta) = -1 / xi.
+    cam = SAMPLES[sample_id].camera()
+    xi = cam.params[4]
+    limit = math.acos(max(-1.0, -xi if xi <= 1 else -1 / xi))
+    if limit >= math.pi:
+        pytest.skip("no boundary short of straight back")
+    _, valid = cam.project(direction([limit - 1e-9, limit + 1e-9], [0.5, 0.5]))
+    assert valid.tolist() == [True, False]
+
+
+@pytest.mark.parametrize("sample_id", [k for k in SAMPLES if SAMPLES[k].model == "ds"])
+def test_double_sphere_boundary_of_its_paper(sample_id):
+    # DS paper (Usenko et al. 2018, eq. 43-45): valid where z > -w2 |X| with
+    # w1 = alpha / (1 - alpha) for alpha <= 0.5, (1 - alpha) / alpha otherwise,
+    # and w2 = (w1 + xi) / sqrt(2 w1 xi + xi^2 + 1).
+    cam = SAMPLES[sample_id].camera()
+    xi, alpha = cam.params[4:6]
+    w1 = alpha / (1 - alpha) if alpha <= 0.5 else (1 - alpha) / alpha
+    w2 = (w1 + xi) / math.sqrt(2 * w1 * xi + xi * xi + 1)
+    limit = math.acos(-w2)
+    _, valid = cam.project(direction([limit - 1e-9, limit + 1e-9], [1.0, 1.0]))
+    assert valid.tolist() == [True, False]
+
+
+def _interior_jacobian_points(cam: conica.CameraModel) -> np.ndarray:
+    rays = interior_directions(cam, 3000, 10 * FOLD_MARGIN)
+    scale = 10.0 ** np.random.default_rng(11).uniform(-1, 1, len(rays))  # Jacobians depend on |X|
+    return rays * scale[:, None]
+
+
+@each_sample(xfail={"kb4-opencv": KB4_D_UV_D_X, "kb4-tumvi": KB4_D_UV_D_X})
+def test_d_uv_d_X_matches_central_differences(sample):
+    cam = sample.camera()
+    X = _interior_jacobian_points(cam)
+    uv, valid, analytic, _ = cam.project(X, jacobians=True)
+    assert valid.all()
+    numeric = fd.d_uv_d_X(cam, X, REL_STEP_X)
+    h = REL_STEP_X * np.linalg.norm(X, axis=1)
+    noise = ROUNDING_ULPS * EPS * np.abs(uv).max(axis=1) / h
+    fd.assert_matches(analytic, numeric, JACOBIAN_RTOL, noise[:, None, None], "d_uv_d_X")
+
+
+def test_d_uv_d_params_matches_differences(sample):
+    cam = sample.camera()
+    X = _interior_jacobian_points(cam)
+    uv, valid, _, analytic = cam.project(X, jacobians=True)
+    assert valid.all()
+    numeric, h = fd.d_uv_d_params(cam, X, REL_STEP_PARAMS)
+    noise = ROUNDING_ULPS * EPS * np.abs(uv).max(axis=1)[:, None, None] / h[:, None, :]
+    fd.assert_matches(analytic, numeric, JACOBIAN_RTOL, noise, "d_uv_d_params")
+
+
+def test_d_ray_d_uv_matches_central_differences(sample):
+    cam = sample.camera()
+    # Pixels of rays well inside the domain: d_ray_d_uv grows without bound
+    # at the image-circle edge (the sqrt of eq. 37-38 for EUCM).
+    uv, valid = cam.project(interior_directions(cam, 3000, 50 * FOLD_MARGIN))
+    rays, ok, analytic = cam.unproject(uv[valid], jacobians=True)
+    assert ok.mean() > 0.9  # the rest is test_every_projected_ray_unprojects's failure
+    rays, analytic = rays[ok], analytic[ok]
+    numeric = fd.d_ray_d_uv(cam, uv[valid][ok], STEP_PX)
+    focal = min(cam.params[0], cam.params[1])
+    noise = np.full((len(rays), 1, 1), (ROUNDING_ULPS * EPS + ITERATIVE_TOL_PX / focal) / STEP_PX)
+    fd.assert_matches(analytic, numeric, JACOBIAN_RTOL, noise, "d_ray_d_uv")
+
+
+def test_jacobians_do_not_change_the_results(sample):
+    cam = sample.camera()
+    X = sphere_directions(2000)
+    uv, valid = cam.project(X)
+    uv_j, valid_j, _, _ = cam.project(X, jacobians=True)
+    assert np.array_equal(valid, valid_j) and np.array_equal(uv, uv_j, equal_nan=True)
+    rays, ok = cam.unproject(plane_pixels(cam, azimuths=8))
+    rays_j, ok_j, _ = cam.unproject(plane_pixels(cam, azimuths=8), jacobians=True)
+    assert np.array_equal(ok, ok_j) and np.array_equal(rays, rays_j, equal_nan=True)
+
+
+@settings(max_examples=30, derandomize=True, deadline=None)
+@given(lead=hnp.array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=4))
+def test_batches_keep_their_leading_shape(lead):
+    for model in conica.MODELS:
+        cam = next(iter(samples_of(model).values())).camera()
+        n = len(cam.param_names)
+        X = sphere_directions(max(1, math.prod(lead)))[: math.prod(lead)].reshape(lead + (3,))
+        uv, valid, d_x, d_p = cam.project(X, jacobians=True)
+        assert (uv.shape, valid.shape, d_x.shape, d_p.shape) == (lead + (2,), lead, lead + (2, 3), lead + (2, n))
+        flat_uv, flat_valid = cam.project(X.reshape(-1, 3))
+        assert np.array_equal(uv.reshape(-1, 2), flat_uv, equal_nan=True)
+        assert np.array_equal(valid.reshape(-1), flat_valid)
+        rays, ok, d_r = cam.unproject(np.nan_to_num(uv, nan=0.0), jacobians=True)
+        assert (rays.shape, ok.shape, d_r.shape) == (lead + (3,), lead, lead + (3, 2))
+
+
+def test_batch_of_4_by_5(model):
+    cam = next(iter(samples_of(model).values())).camera()
+    X = sphere_directions(20).reshape(4, 5, 3)
+    uv, valid = cam.project(X)
+    assert uv.shape == (4, 5, 2) and valid.shape == (4, 5) and valid.dtype == bool
+    rays, ok = cam.unproject(np.nan_to_num(uv))
+    assert rays.shape == (4, 5, 3) and ok.shape == (4, 5)
+
+
+@pytest.mark.parametrize("shape", [(), (2,), (4,), (4, 2), (4, 5, 4), (3, 1)])
+def test_project_rejects_points_of_the_wrong_shape(model, shape):
+    cam = next(iter(samples_of(model).values())).camera()
+    with pytest.raises(ValueError, match=re.escape("(..., 3)")):
+        cam.project(np.zeros(shape))
+
+
+@pytest.mark.parametrize("shape", [(), (3,), (4,), (4, 3), (4, 5, 1)])
+def test_unproject_rejects_pixels_of_the_wrong_shape(model, shape):
+    cam = next(iter(samples_of(model).values())).camera()
+    with pytest.raises(ValueError, match=re.escape("(..., 2)")):
+        cam.unproject(np.zeros(shape))
+
+
+def _params_of(model):
+    return dict(next(iter(samples_of(model).values())).params)
+
+
+def test_construction_names_a_missing_parameter(model):
+    for name in conica.MODELS[model].param_names:
+        params = _params_of(model)
+        del params[name]
+        with pytest.raises(TypeError, match=rf"\b{name}\b"):
+            conica.MODELS[model](**params, size=(640, 480))
+
+
+def test_construction_names_an_unknown_parameter(model):
+    with pytest.raises(TypeError, match=r"\bgamma\b"):
+        conica.MODELS[model](**_params_of(model), gamma=0.5, size=(640, 480))
+
+
+# (parameter, value outside the domain) for every model, then per model.
+COMMON_OUT_OF_DOMAIN = [("fu", 0.0), ("fv", -300.0), ("u0", math.nan), ("v0", math.inf)]
+OUT_OF_DOMAIN = {
+    "eucm": [("alpha", -0.01), ("alpha", 1.5), ("beta", 0.0), ("beta", -1.0)],
+    "ucm": [("xi", -0.1)],
+    "ucmd": [("xi", -1.0), ("k1", math.nan)],
+    "ds": [("xi", -1.0), ("xi", -2.0), ("alpha", -0.1), ("alpha", 1.2)],
+    "kb4": [("k3", math.inf)],
+    "pinhole": [("k6", math.nan)],
+}
+
+
+def test_every_model_has_out_of_domain_cases(model):
+    assert model in OUT_OF_DOMAIN
+
+
+@pytest.mark.parametrize("model_name,name,value", [
+    (m, n, v) for m in conica.MODELS for n, v in COMMON_OUT_OF_DOMAIN + OUT_OF_DOMAIN.get(m, [])])
+def test_construction_names_the_out_of_domain_parameter(model_name, name, value):
+    params = _params_of(model_name)
+    params[name] = value
+    with pytest.raises(ValueError, match=rf"\b{name}\b"):
+        conica.MODELS[model_name](**params, size=(640, 480))
+    cls = conica.MODELS[model_name]
+    with pytest.raises(ValueError, match=rf"\b{name}\b"):
+        cls.from_params([params[n] for n in cls.param_names])
+
+
+def test_from_params_checks_the_count(model):
+    cls = conica.MODELS[model]
+    with pytest.raises(ValueError, match=str(len(cls.param_names))):
+        cls.from_params(np.ones(len(cls.param_names) + 1))
+
+
+@pytest.mark.parametrize("size", [(640,), (640, 0), (640.5, 480), (-1, 480)])
+def test_construction_rejects_a_bad_size(size):
+    with pytest.raises(ValueError, match="size"):
+        conica.EUCM(**_params_of("eucm"), size=size)
+
+
+def test_params_in_order_and_read_only(sample):
+    cam = sample.camera()
+    assert cam.params.tolist() == [sample.params[n] for n in cam.param_names]
+    assert cam.size == sample.size
+    with pytest.raises(ValueError):
+        cam.params[0] = 1.0
+    assert type(cam).from_params(cam.params, size=cam.size) == cam
