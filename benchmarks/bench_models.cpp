@@ -1,0 +1,244 @@
+// benchmarks/bench_models.cpp — nanoseconds per point of project, project
+// with both Jacobians, and unproject, for every model in conica's registry.
+//
+// Each benchmark runs one model over a batch of kBatchSize points (or pixels)
+// that it maps validly, generated once from a fixed seed, and writes its
+// results to output arrays laid out as the Python binding writes them
+// (cpp/python/module.cpp): the loop timed here is the loop Python calls.
+// The counter ns_per_point is CPU time per point. benchmarks/run_models.py
+// runs this program and writes the numbers to docs/benchmarks.md.
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "conica/conica.hpp"
+
+namespace {
+
+using conica::Mat23;
+using conica::Mat2N;
+using conica::Vec2;
+using conica::Vec3;
+
+constexpr int kBatchSize = 4096;
+constexpr std::uint64_t kSeed = 2016;
+
+/// A representative camera of each model and its image size; published
+/// calibrations where there is one. There is no default, so a newly
+/// registered model does not compile here until it is given one.
+/// benchmarks/bench_models_python.py uses the same cameras.
+template <typename Camera>
+struct Typical;
+
+// Basalt's EUCM calibration of TUM-VI cam0 at 512x512
+// (../shared/data/tumvi_euroc_aprilgrid_frames/reference_basalt/tumvi_512_eucm_calib.json).
+template <>
+struct Typical<conica::EUCM<double>> {
+  static constexpr std::array<double, 6> kParams = {191.148, 191.132, 254.959, 256.882, 0.6291, 1.0418};
+  static constexpr int kWidth = 512, kHeight = 512;
+};
+
+// The UCM nearest that lens: xi = alpha / (1 - alpha), f_ucm = f_eucm (1 + xi)
+// (ARCHITECTURE.md, the paper's UCM-EUCM relation at beta = 1).
+template <>
+struct Typical<conica::UCM<double>> {
+  static constexpr double kXi = 0.6291 / (1 - 0.6291);
+  static constexpr std::array<double, 5> kParams = {191.148 * (1 + kXi), 191.132 * (1 + kXi), 254.959,
+                                                    256.882, kXi};
+  static constexpr int kWidth = 512, kHeight = 512;
+};
+
+// That UCM with a small made-up distortion layer (eq. 7): radial k1, k2 and
+// tangential k4, k5; k3 = 0 because OpenCV's omnidir, the Python peer, has none.
+template <>
+struct Typical<conica::UCMD<double>> {
+  static constexpr double kXi = Typical<conica::UCM<double>>::kXi;
+  static constexpr std::array<double, 10> kParams = {
+      191.148 * (1 + kXi), 191.132 * (1 + kXi), 254.959, 256.882, kXi, -0.05, 0.01, 0.0, 2e-4, -1e-4};
+  static constexpr int kWidth = 512, kHeight = 512;
+};
+
+// Basalt's Double Sphere calibration of TUM-VI cam0 at 512x512
+// (reference_basalt/tumvi_512_ds_calib.json).
+template <>
+struct Typical<conica::DoubleSphere<double>> {
+  static constexpr std::array<double, 6> kParams = {158.286, 158.274, 254.961, 256.889, -0.17213, 0.59312};
+  static constexpr int kWidth = 512, kHeight = 512;
+};
+
+// OpenCV's cv::fisheye::calibrate on its own fisheye stereo set, left camera,
+// 1280x800 (../shared/data/README.md).
+template <>
+struct Typical<conica::KannalaBrandt4<double>> {
+  static constexpr std::array<double, 8> kParams = {558.478,    560.507,    620.459,    381.939,
+                                                    -0.0014613, -0.0032986, 0.0060576, -0.0037421};
+  static constexpr int kWidth = 1280, kHeight = 800;
+};
+
+// OpenCV's sample stereo calibration, left camera, 640x480, five distortion
+// terms (../shared/data/opencv_samples_stereo_pinhole/left_intrinsics.yml).
+template <>
+struct Typical<conica::Pinhole<double>> {
+  static constexpr std::array<double, 12> kParams = {
+      535.91573, 535.91573, 342.28315, 235.57083, -0.26637261, -0.038588899,
+      0.0017831947, -0.00028122100, 0.23839153, 0.0, 0.0, 0.0};
+  static constexpr int kWidth = 640, kHeight = 480;
+};
+
+/// One model's camera and its batch, points and pixels row-major.
+template <typename Camera>
+struct Fixture {
+  Camera camera;
+  std::vector<double> points;  // kBatchSize x 3
+  std::vector<double> pixels;  // kBatchSize x 2
+};
+
+/// Pixels drawn uniformly over the image that unproject validly, and points
+/// at random depths on their rays that project validly: what a real image gives.
+template <typename Camera>
+std::shared_ptr<const Fixture<Camera>> make_fixture() {
+  using T = Typical<Camera>;
+  typename Camera::Params params;
+  for (int i = 0; i < Camera::kNumParams; ++i) params[i] = T::kParams[i];
+  std::string why;
+  if (!Camera::params_valid(params, &why)) throw std::invalid_argument(std::string(Camera::kName) + ": " + why);
+  auto f = std::make_shared<Fixture<Camera>>(Fixture<Camera>{Camera(params), {}, {}});
+
+  std::mt19937_64 rng(kSeed);
+  std::uniform_real_distribution<double> u(-0.5, T::kWidth - 0.5), v(-0.5, T::kHeight - 0.5);
+  std::uniform_real_distribution<double> depth(0.5, 20.0);
+  constexpr int kMaxDraws = 100 * kBatchSize;
+  for (int draw = 0; draw < kMaxDraws && f->pixels.size() < 2 * kBatchSize; ++draw) {
+    const Vec2<double> uv(u(rng), v(rng));
+    Vec3<double> ray;
+    if (!f->camera.unproject(uv, ray)) continue;
+    const Vec3<double> X = depth(rng) * ray;
+    Vec2<double> reprojected;
+    if (!f->camera.project(X, reprojected)) continue;
+    f->points.insert(f->points.end(), X.data(), X.data() + 3);
+    f->pixels.insert(f->pixels.end(), uv.data(), uv.data() + 2);
+  }
+  if (f->pixels.size() < 2 * kBatchSize) {
+    throw std::runtime_error(std::string(Camera::kName) + ": fewer than " + std::to_string(kBatchSize) +
+                             " of " + std::to_string(kMaxDraws) + " random pixels map validly");
+  }
+  return f;
+}
+
+/// items_per_second, and ns_per_point = CPU time / (iterations x kBatchSize)
+/// in ns: the rate of kBatchSize * 1e-9 "items" per iteration, inverted.
+void report_per_point(benchmark::State& state) {
+  state.SetItemsProcessed(state.iterations() * kBatchSize);
+  state.counters["ns_per_point"] = benchmark::Counter(
+      kBatchSize * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+template <typename Camera>
+void bench_project(benchmark::State& state, const Fixture<Camera>& f) {
+  std::vector<double> uv(2 * kBatchSize);
+  std::vector<char> valid(kBatchSize);
+  for (auto _ : state) {
+    for (int i = 0; i < kBatchSize; ++i) {
+      Vec2<double> q;
+      valid[i] = f.camera.project(Eigen::Map<const Vec3<double>>(f.points.data() + 3 * i), q);
+      Eigen::Map<Vec2<double>>(uv.data() + 2 * i) = q;
+    }
+    benchmark::DoNotOptimize(uv.data());
+    benchmark::DoNotOptimize(valid.data());
+    benchmark::ClobberMemory();
+  }
+  report_per_point(state);
+}
+
+template <typename Camera>
+void bench_project_jacobians(benchmark::State& state, const Fixture<Camera>& f) {
+  constexpr int N = Camera::kNumParams;
+  std::vector<double> uv(2 * kBatchSize), d_uv_d_X(6 * kBatchSize), d_uv_d_params(2 * N * kBatchSize);
+  std::vector<char> valid(kBatchSize);
+  for (auto _ : state) {
+    for (int i = 0; i < kBatchSize; ++i) {
+      Vec2<double> q;
+      Mat23<double> dX;
+      Mat2N<double, N> dP;
+      valid[i] = f.camera.project(Eigen::Map<const Vec3<double>>(f.points.data() + 3 * i), q, &dX, &dP);
+      Eigen::Map<Vec2<double>>(uv.data() + 2 * i) = q;
+      Eigen::Map<Mat23<double>>(d_uv_d_X.data() + 6 * i) = dX;
+      Eigen::Map<Mat2N<double, N>>(d_uv_d_params.data() + 2 * N * i) = dP;
+    }
+    benchmark::DoNotOptimize(uv.data());
+    benchmark::DoNotOptimize(d_uv_d_X.data());
+    benchmark::DoNotOptimize(d_uv_d_params.data());
+    benchmark::DoNotOptimize(valid.data());
+    benchmark::ClobberMemory();
+  }
+  report_per_point(state);
+}
+
+template <typename Camera>
+void bench_unproject(benchmark::State& state, const Fixture<Camera>& f) {
+  std::vector<double> rays(3 * kBatchSize);
+  std::vector<char> valid(kBatchSize);
+  for (auto _ : state) {
+    for (int i = 0; i < kBatchSize; ++i) {
+      Vec3<double> ray;
+      valid[i] = f.camera.unproject(Eigen::Map<const Vec2<double>>(f.pixels.data() + 2 * i), ray);
+      Eigen::Map<Vec3<double>>(rays.data() + 3 * i) = ray;
+    }
+    benchmark::DoNotOptimize(rays.data());
+    benchmark::DoNotOptimize(valid.data());
+    benchmark::ClobberMemory();
+  }
+  report_per_point(state);
+}
+
+/// Registers OPERATION/MODEL for the three operations of one model.
+template <typename Camera>
+void register_model() {
+  const auto f = make_fixture<Camera>();
+  const std::string name = Camera::kName;
+  benchmark::RegisterBenchmark(("project/" + name).c_str(),
+                               [f](benchmark::State& s) { bench_project(s, *f); });
+  benchmark::RegisterBenchmark(("project_jacobians/" + name).c_str(),
+                               [f](benchmark::State& s) { bench_project_jacobians(s, *f); });
+  benchmark::RegisterBenchmark(("unproject/" + name).c_str(),
+                               [f](benchmark::State& s) { bench_unproject(s, *f); });
+}
+
+const char* compiler() {
+#if defined(__clang__)
+  return "clang " __clang_version__;
+#elif defined(__GNUC__)
+  return "GCC " __VERSION__;
+#else
+  return "unknown";
+#endif
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  conica::Models::for_each([](auto entry) {
+    register_model<typename decltype(entry)::template Model<double>>();
+  });
+  benchmark::AddCustomContext("conica_compiler", compiler());
+  benchmark::AddCustomContext("conica_build_type", CONICA_BENCH_BUILD_TYPE);
+  benchmark::AddCustomContext("conica_cxx_flags", CONICA_BENCH_CXX_FLAGS);
+  benchmark::AddCustomContext("conica_eigen", std::to_string(EIGEN_WORLD_VERSION) + "." +
+                                                  std::to_string(EIGEN_MAJOR_VERSION) + "." +
+                                                  std::to_string(EIGEN_MINOR_VERSION));
+  benchmark::AddCustomContext("conica_benchmark_library", CONICA_BENCH_LIBRARY_VERSION);
+  benchmark::AddCustomContext("conica_batch_size", std::to_string(kBatchSize));
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

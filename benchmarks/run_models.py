@@ -1,0 +1,192 @@
+"""The "Camera models" section of docs/benchmarks.md: runs bench_models (the
+portable build, and bench_models_native where it was built) and
+bench_models_python.py, and writes their tables with the targets of issue 2.
+
+    python benchmarks/run_models.py --build-dir BUILD_DIR --output FILE
+
+run_all.py calls it so; it writes the section body (Markdown) to FILE.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import subprocess
+import sys
+from pathlib import Path
+from typing import Dict, List, Optional, Tuple
+
+import bench_models_python as peers
+
+# Google Benchmark settings: each benchmark is repeated and its median reported.
+REPETITIONS = 5
+MIN_TIME_S = 0.1
+OPERATIONS = ("project", "project_jacobians", "unproject")
+OPERATION_LABELS = {"project": "project", "project_jacobians": "project + Jacobians", "unproject": "unproject"}
+
+
+@dataclasses.dataclass(frozen=True)
+class Target:
+    model: str
+    operation: str
+    max_ns_per_point: float
+
+
+# Issue 2, "Speed": the C++ targets on this machine, judged on the portable build.
+CPP_TARGETS = [Target("eucm", "project", 5.0), Target("eucm", "unproject", 10.0)]
+
+Timings = Dict[Tuple[str, str], float]  # (operation, model) -> ns per point
+
+
+@dataclasses.dataclass
+class CppRun:
+    timings: Timings
+    models: List[str]  # in registry order
+    context: Dict[str, str]
+
+
+def run_cpp(executable: Path) -> CppRun:
+    cmd = [str(executable), "--benchmark_format=json", f"--benchmark_repetitions={REPETITIONS}",
+           f"--benchmark_min_time={MIN_TIME_S}", "--benchmark_report_aggregates_only=true"]
+    print(f"run_models: {' '.join(cmd)}", flush=True)
+    result = subprocess.run(cmd, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise RuntimeError(f"{executable} exited with status {result.returncode}: {result.stderr.strip()}")
+    report = json.loads(result.stdout)
+    timings: Timings = {}
+    models: List[str] = []
+    for b in report["benchmarks"]:
+        if b.get("aggregate_name") != "median":
+            continue
+        operation, model = b["run_name"].split("/")
+        timings[(operation, model)] = float(b["ns_per_point"])
+        if model not in models:
+            models.append(model)
+    if not timings:
+        raise RuntimeError(f"{executable} reported no median timings")
+    return CppRun(timings, models, report["context"])
+
+
+def ns(value: Optional[float]) -> str:
+    return "—" if value is None else f"{value:.1f}" if value >= 10 else f"{value:.2f}"
+
+
+def verdict(ok: Optional[bool]) -> str:
+    return "" if ok is None else ("**PASS**" if ok else "**FAIL**")
+
+
+def cpp_tables(portable: CppRun, native: Optional[CppRun]) -> List[str]:
+    ctx = portable.context
+    lines = [
+        "### C++ (Google Benchmark)",
+        "",
+        f"`benchmarks/bench_models.cpp`: each model over a batch of {ctx.get('conica_batch_size', '?')} "
+        "pixels drawn uniformly over a real calibration's image (the cameras and their sources are in the "
+        "source), and points at random depths on their rays; outputs written to arrays as the Python "
+        f"binding writes them. CPU time in ns per point, median of {REPETITIONS} repetitions; one thread.",
+        "",
+        f"- compiler: {ctx.get('conica_compiler', '?')}, Eigen {ctx.get('conica_eigen', '?')}, "
+        f"build type {ctx.get('conica_build_type', '?')}",
+        f"- portable build (`bench_models`): `{ctx.get('conica_cxx_flags', '?')}`",
+    ]
+    if native:
+        lines.append(f"- native build (`bench_models_native`): `{native.context.get('conica_cxx_flags', '?')}`")
+    lines.append(f"- Google Benchmark {ctx.get('conica_benchmark_library', '?')} (its library reports a "
+                 f"{ctx.get('library_build_type', '?')} build; the timed loop is compiled here), "
+                 f"{ctx.get('mhz_per_cpu', '?')} MHz per CPU as it reads it")
+    lines.append("")
+
+    header = ["model"] + [OPERATION_LABELS[o] for o in OPERATIONS]
+    if native:
+        header += [f"{OPERATION_LABELS[o]} (native)" for o in OPERATIONS]
+    lines += ["| " + " | ".join(header) + " |", "|---" + "|---:" * (len(header) - 1) + "|"]
+    for model in portable.models:
+        cells = [f"`{model}`"] + [ns(portable.timings.get((o, model))) for o in OPERATIONS]
+        if native:
+            cells += [ns(native.timings.get((o, model))) for o in OPERATIONS]
+        lines.append("| " + " | ".join(cells) + " |")
+
+    lines += ["", "Targets (issue 2), on the portable build:", "",
+              "| target | measured | result |", "|---|---:|---|"]
+    for t in CPP_TARGETS:
+        measured = portable.timings.get((t.operation, t.model))
+        ok = None if measured is None else measured < t.max_ns_per_point
+        lines.append(f"| `{t.model}` {OPERATION_LABELS[t.operation]} < {t.max_ns_per_point:g} ns/point "
+                     f"| {ns(measured)} ns | {verdict(ok) or 'not measured'} |")
+    return lines
+
+
+def python_tables(rows: List[peers.Row], portable: CppRun, n_points: int) -> List[str]:
+    v = peers.versions()
+    lines = [
+        "### Python batch calls against peers",
+        "",
+        f"`benchmarks/bench_models_python.py`: {n_points:,} points per camera (the cameras above, except "
+        "`ds`: neither pycolmap nor OpenCV has Double Sphere), in front of the camera within "
+        f"{peers.np.degrees(peers.MAX_RAY_ANGLE_RAD):.0f}° of the axis and with pixels inside the image; "
+        f"ns per point, median of {peers.REPEATS} calls after a warm-up, all in one process, one thread. "
+        "conica's times are the public API (`cam.project`, `cam.unproject`), output allocation included.",
+        "",
+        f"- Python {v['python']}, numpy {v['numpy']}, OpenCV {v['opencv']} (opencv-contrib-python-headless), "
+        f"pycolmap {v['pycolmap']}, conica {v['conica']} (its `_core` as built by `pip install .`)",
+        "",
+        "| model | operation | conica | C++ loop | peer | peer | peer / conica | max difference | target | result |",
+        "|---|---|---:|---:|---|---:|---:|---:|---|---|",
+    ]
+    for r in rows:
+        cpp_op = "project_jacobians" if r.operation == "project + Jacobians" else r.operation
+        target = "" if r.target_speedup is None else f"≥ {r.target_speedup:g}x"
+        diff = f"{r.max_difference:.1e} {r.unit}" + ("" if r.agrees else " (differs)")
+        lines.append(
+            f"| `{r.model}` | {r.operation} | {ns(r.conica_ns)} | {ns(portable.timings.get((cpp_op, r.model)))} "
+            f"| {r.peer} | {ns(r.peer_ns)} | {r.speedup:.2f}x | {diff} | {target} | {verdict(r.passed)} |")
+    lines += [
+        "",
+        "- \"peer / conica\" above 1 means conica is faster. A row counts only where the outputs agree "
+        f"(pixels within {peers.PIXEL_TOLERANCE:g} px, rays within {peers.RAY_TOLERANCE_RAD:g} rad); "
+        "a target row that differs fails.",
+        "- \"C++ loop\" is the Google Benchmark time of the same model and operation (portable build, "
+        f"{portable.context.get('conica_batch_size', '?')} points in cache); where conica's Python time is far above it, the time goes to the binding "
+        "and to memory, not to the model.",
+        "- OpenCV's `projectPoints` functions compute their Jacobian (2n x 15 to 18) whenever they are "
+        "called from Python; conica's project and project + Jacobians are both timed against that call.",
+        "- pycolmap's `cam_from_img` and OpenCV's `undistortPoints` return (x/z, y/z), conica unit rays; "
+        "they are compared as rays, and the conversion is not timed.",
+        "- \"converged\" passes OpenCV criteria of 1e-10 px or 100 iterations, conica's own tolerance; "
+        "OpenCV's pinhole default of 5 iterations is faster and stops short, as its difference shows. "
+        "`cv2.fisheye.undistortPoints` converges with its default (10 iterations or 1e-8).",
+    ]
+    return lines
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    parser = argparse.ArgumentParser(description="Write the 'Camera models' section of docs/benchmarks.md.")
+    parser.add_argument("--build-dir", type=Path, required=True,
+                        help="CMake build configured with -DCONICA_BUILD_BENCHMARKS=ON")
+    parser.add_argument("--output", type=Path, required=True, help="file to write the section body to")
+    parser.add_argument("--points", type=int, default=peers.N_POINTS, help="points per camera in Python")
+    args = parser.parse_args(argv)
+
+    portable_exe = args.build_dir / "benchmarks" / "bench_models"
+    native_exe = args.build_dir / "benchmarks" / "bench_models_native"
+    if not portable_exe.is_file():
+        print(f"run_models: {portable_exe} not found; build the benchmarks with "
+              f"cmake -DCONICA_BUILD_BENCHMARKS=ON (make bench)", file=sys.stderr)
+        return 1
+    try:
+        portable = run_cpp(portable_exe)
+        native = run_cpp(native_exe) if native_exe.is_file() else None
+    except (RuntimeError, json.JSONDecodeError, KeyError) as e:
+        print(f"run_models: {e}", file=sys.stderr)
+        return 1
+    print("run_models: Python comparisons", flush=True)
+    rows = peers.measure(args.points)
+
+    lines = cpp_tables(portable, native) + [""] + python_tables(rows, portable, args.points)
+    args.output.write_text("\n".join(lines) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
