@@ -58,10 +58,6 @@ TANGENTIAL_UNDISTORT = (
 TANGENTIAL_FOLD = (
     "ucmd / pinhole validity checks only the radial fold; the tangential terms fold the projection "
     "earlier (the Jacobian changes sign), two valid rays share a pixel and unproject returns the other")
-KB4_D_UV_D_X = "KannalaBrandt4 d_uv_d_X multiplies dP/dX by an extra g = theta / r"
-DS_VALIDITY_MISMATCH = (
-    "DoubleSphere unprojection accepts pixels (r^2 <= 1/(2 alpha - 1), or any r for alpha <= 0.5) whose "
-    "rays the projection rejects: the DS paper's w2 bound z > -w2 |X| is stricter than the true fold")
 
 
 def _past_90(directions: np.ndarray) -> int:
@@ -120,7 +116,6 @@ def test_projection_depends_on_the_direction_only(sample):
     np.testing.assert_allclose(scaled, uv, rtol=1e-12, atol=1e-9)
 
 
-@each_sample(xfail={"ds-tumvi": DS_VALIDITY_MISMATCH, "ds-xi0.5-alpha0.3": DS_VALIDITY_MISMATCH})
 def test_every_unprojected_pixel_projects(sample):
     cam = sample.camera()
     rays, valid = cam.unproject(plane_pixels(cam))
@@ -194,15 +189,19 @@ def test_ucm_boundary(sample_id):
 
 
 @pytest.mark.parametrize("sample_id", [k for k in SAMPLES if SAMPLES[k].model == "ds"])
-def test_double_sphere_boundary_of_its_paper(sample_id):
-    # DS paper (Usenko et al. 2018, eq. 43-45): valid where z > -w2 |X| with
-    # w1 = alpha / (1 - alpha) for alpha <= 0.5, (1 - alpha) / alpha otherwise,
-    # and w2 = (w1 + xi) / sqrt(2 w1 xi + xi^2 + 1).
+def test_double_sphere_boundary(sample_id):
+    # DS (Usenko et al. 2018): the second projection is EUCM's eq. 11 with
+    # beta = 1 on (x, y, zeta), zeta = xi |X| + z, valid while
+    # zeta > -w1 d2, w1 = alpha / (1 - alpha) (alpha <= 0.5) or
+    # (1 - alpha) / alpha. On the unit sphere (z = cos theta) the boundary
+    # zeta = -w1 d2 squares to z^2 + 2 xi (1 - w1^2) z + xi^2 - w1^2 (1 + xi^2) = 0,
+    # root with xi + z < 0. (The DS paper's z > -w2 |X| is stricter for xi != 0.)
     cam = SAMPLES[sample_id].camera()
     xi, alpha = cam.params[4:6]
     w1 = alpha / (1 - alpha) if alpha <= 0.5 else (1 - alpha) / alpha
-    w2 = (w1 + xi) / math.sqrt(2 * w1 * xi + xi * xi + 1)
-    limit = math.acos(-w2)
+    b = xi * (1 - w1 * w1)
+    z = -b - math.sqrt(b * b - xi * xi + w1 * w1 * (1 + xi * xi))
+    limit = math.acos(z)
     _, valid = cam.project(direction([limit - 1e-9, limit + 1e-9], [1.0, 1.0]))
     assert valid.tolist() == [True, False]
 
@@ -213,7 +212,6 @@ def _interior_jacobian_points(cam: conica.CameraModel) -> np.ndarray:
     return rays * scale[:, None]
 
 
-@each_sample(xfail={"kb4-opencv": KB4_D_UV_D_X, "kb4-tumvi": KB4_D_UV_D_X})
 def test_d_uv_d_X_matches_central_differences(sample):
     cam = sample.camera()
     X = _interior_jacobian_points(cam)
@@ -322,7 +320,7 @@ OUT_OF_DOMAIN = {
     "eucm": [("alpha", -0.01), ("alpha", 1.5), ("beta", 0.0), ("beta", -1.0)],
     "ucm": [("xi", -0.1)],
     "ucmd": [("xi", -1.0), ("k1", math.nan)],
-    "ds": [("xi", -1.0), ("xi", -2.0), ("alpha", -0.1), ("alpha", 1.2)],
+    "ds": [("xi", -1.0), ("xi", -2.0), ("xi", 1.5), ("alpha", -0.1), ("alpha", 1.2)],
     "kb4": [("k3", math.inf)],
     "pinhole": [("k6", math.nan)],
 }
