@@ -1,0 +1,70 @@
+"""A synthetic calibration dataset: board images with their ground truth."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Callable, Optional, Union
+
+import cv2
+import numpy as np
+
+from ..targets import Checkerboard
+from .folder import new_folder
+from .lens import Lens
+from .poses import sample_poses
+from .presets import resolve_lens
+from .render import Appearance, Renderer
+from .truth import FrameTruth, Truth, write_truth
+
+__all__ = ["DEFAULT_BOARD", "render_dataset"]
+
+#: 9 x 6 inner corners of 30 mm: cols + rows is odd, so the colours tell a
+#: detection from its half-turn (see conica.targets).
+DEFAULT_BOARD = Checkerboard(cols=9, rows=6, square=0.03)
+
+Progress = Callable[[int, int], None]
+
+
+def render_dataset(lens: Union[Lens, str], out, frames: int = 30, board: Optional[Checkerboard] = None,
+                   seed: int = 0, force: bool = False, supersample: int = 3,
+                   appearance: Optional[Appearance] = None, progress: Optional[Progress] = None,
+                   may_replace: Optional[Callable[[Path], bool]] = None) -> Truth:
+    """Renders ``frames`` board images through ``lens`` into the folder ``out``.
+
+    Writes ``out/img_000.png``, ... and ``out/truth.json`` (see
+    :mod:`conica.synth.truth` and docs/synthetic.md) and returns the
+    :class:`~conica.synth.truth.Truth`. ``lens`` is a :class:`Lens`, a preset
+    name (:data:`conica.synth.presets.PRESETS`) or a YAML camera file. Poses
+    come from :func:`conica.synth.sample_poses`; everything random is drawn
+    from one generator seeded with ``seed``, so a seed gives the same
+    dataset. A non-empty ``out`` is refused unless ``force`` (or
+    ``may_replace(out)`` is true); the folder appears only when complete.
+    ``progress(done, total)`` is called after each image.
+    """
+    if frames < 1:
+        raise ValueError(f"frames must be >= 1, got {frames}")
+    lens = resolve_lens(lens) if isinstance(lens, str) else lens
+    board = board or DEFAULT_BOARD
+    look = appearance or Appearance()
+    rng = np.random.default_rng(seed)
+    with new_folder(out, force=force, may_replace=may_replace) as tmp:
+        poses = sample_poses(lens.camera, board, frames, rng, max_angle=lens.half_fov)
+        renderer = Renderer(lens.camera, supersample, lens.half_fov)
+        width = max(3, len(str(frames - 1)))
+        records = []
+        for i, T in enumerate(poses):
+            name = f"img_{i:0{width}d}.png"
+            image = renderer.render(board, T, rng, look)
+            if not cv2.imwrite(str(tmp / name), image):
+                raise OSError(f"{tmp / name}: cannot write the image")
+            corners, _ = lens.camera.project(board.points @ T[:3, :3].T + T[:3, 3])
+            records.append(FrameTruth(image=name, T_cam_board=T, corners_px=corners))
+            if progress:
+                progress(i + 1, frames)
+        truth = Truth(camera=lens.camera, board=board, frames=records, lens=lens.name,
+                      image_circle_deg=None if lens.half_fov is None else math.degrees(2 * lens.half_fov),
+                      seed=seed, supersample=supersample, appearance=dataclasses.asdict(look))
+        write_truth(truth, tmp / "truth.json")
+    return truth

@@ -1,0 +1,196 @@
+"""Rendering a checkerboard through a camera model, by ray casting.
+
+Each pixel is split into ``supersample x supersample`` sub-pixels on a
+regular grid (for s = 3, sub-pixel centres at offsets -1/3, 0, +1/3 from the
+pixel centre; the pixel centre is at integer coordinates, docs/conventions.md).
+Every sub-pixel is unprojected through the true model in one batch call, its
+ray meets the board plane, and the board's colour there
+(:meth:`conica.Checkerboard.is_black`, a white margin of one square around the
+pattern, a mid-grey background beyond) is averaged over the pixel: a box
+filter, so edges are anti-aliased. Then, per image: a small Gaussian blur
+(optics and sensor), vignetting (darker towards the edge of the field), a
+brightness gradient in a random direction (uneven light), Gaussian noise,
+and black wherever the lens lights no ray (outside the image circle).
+
+The rays do not depend on the board or its pose, so a :class:`Renderer`
+unprojects once and renders any number of frames from them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional, Union
+
+import cv2
+import numpy as np
+
+from ..models import CameraModel
+from ..targets import Checkerboard
+
+__all__ = ["Appearance", "Renderer", "render_board"]
+
+RandomLike = Union[None, int, np.random.Generator]
+
+
+@dataclass(frozen=True)
+class Appearance:
+    """How a rendered image looks. Levels are fractions of full scale (255)."""
+
+    black: float = 0.10  #: level of the black squares
+    white: float = 0.85  #: level of the white squares and the margin
+    background: float = 0.45  #: level of everything off the board
+    margin_squares: int = 1  #: width of the white margin around the pattern, in whole squares
+    blur_sigma: float = 0.7  #: Gaussian blur, pixels (0: none)
+    noise_sigma: float = 1.5  #: Gaussian noise, grey levels (0: none)
+    vignetting: float = 0.3  #: fraction of brightness lost at the largest ray angle in the image
+    gradient: float = 0.15  #: largest fraction of brightness gained or lost across the image (uneven light)
+    exposure: tuple = (0.85, 1.0)  #: range of a random per-image brightness factor
+
+
+_MISS = -1.0e4  # a lookup position far outside any square table: the background
+
+
+class _SquareTable:
+    """The level of every square of the board and its margin, from
+    :meth:`Checkerboard.is_black` at the square centres, as a small image
+    whose cell (k, l) is the square q_x = l + first, q_y = k + first with
+    q = floor(board coordinate / square); beyond it is the background."""
+
+    @staticmethod
+    def first_square(margin_squares: int) -> int:
+        return -1 - margin_squares  # the pattern's first square is q = -1 (targets.py)
+
+    def __init__(self, board: Checkerboard, appearance: Appearance) -> None:
+        first = self.first_square(appearance.margin_squares)
+        q_x = np.arange(first, board.cols + appearance.margin_squares)
+        q_y = np.arange(first, board.rows + appearance.margin_squares)
+        centre_x, centre_y = np.meshgrid((q_x + 0.5) * board.square, (q_y + 0.5) * board.square)
+        black = board.is_black(centre_x, centre_y)  # False on the margin: white
+        self.levels = np.where(black, appearance.black, appearance.white).astype(np.float32)
+
+
+def subpixel_offsets(s: int):
+    """Offsets from the pixel centre of its ``s x s`` sub-pixels, as two
+    ``(s, s)`` arrays indexed [row b, column a]: sub-pixel (a, b) sits in cell
+    (a, b) of an s x s split of the pixel, at (a + (b + 0.5) / s) / s - 0.5
+    across and (b + (a + 0.5) / s) / s - 0.5 down. So the s^2 sub-pixels take
+    s^2 different offsets along each axis ("n-rooks" sampling) and a straight
+    edge is resolved to 1 / s^2 of a pixel instead of the 1 / s of a plain grid."""
+    a, b = np.meshgrid(np.arange(s), np.arange(s))
+    return (a + (b + 0.5) / s) / s - 0.5, (b + (a + 0.5) / s) / s - 0.5
+
+
+def as_generator(rng: RandomLike) -> np.random.Generator:
+    """``rng`` itself, or a new generator seeded with it (None: seed 0)."""
+    if isinstance(rng, np.random.Generator):
+        return rng
+    return np.random.default_rng(0 if rng is None else rng)
+
+
+class Renderer:
+    """Renders boards through one camera, reusing the sub-pixel rays.
+
+    Parameters
+    ----------
+    camera : CameraModel
+        The true model, with an image size.
+    supersample : int
+        Sub-pixels per pixel along each axis.
+    max_angle : float, optional
+        The lens's image circle: rays further than this from the optical
+        axis (radians) stay black. None: every ray the model unprojects.
+    """
+
+    def __init__(self, camera: CameraModel, supersample: int = 3, max_angle: Optional[float] = None) -> None:
+        if camera.size is None:
+            raise ValueError("render: the camera needs an image size")
+        if int(supersample) != supersample or supersample < 1:
+            raise ValueError(f"supersample must be a whole number >= 1, got {supersample}")
+        self.camera = camera
+        self.supersample = s = int(supersample)
+        w, h = camera.size
+        fine_uv = np.empty((h, s, w, s, 2))
+        du, dv = subpixel_offsets(s)
+        fine_uv[..., 0] = np.arange(w)[None, None, :, None] + du[None, :, None, :]
+        fine_uv[..., 1] = np.arange(h)[:, None, None, None] + dv[None, :, None, :]
+        fine_uv = fine_uv.reshape(h * s, w * s, 2)
+        rays, lit = camera.unproject(fine_uv)
+        if max_angle is not None:
+            with np.errstate(invalid="ignore"):
+                lit &= rays[..., 2] >= np.cos(max_angle)
+        rays[~lit] = (0.0, 0.0, 1.0)  # harmless arithmetic; masked out by `lit`
+        self._rays_t = np.ascontiguousarray(rays.reshape(-1, 3).T, dtype=np.float32)
+        self._lit = lit.astype(np.float32)
+        lit_fraction = lit.reshape(h, s, w, s).mean(axis=(1, 3), dtype=np.float32)
+        self._any_light = lit_fraction > 0
+        cos_angle = rays[..., 2].reshape(h, s, w, s).mean(axis=(1, 3))
+        angle = np.arccos(np.clip(cos_angle, -1.0, 1.0)).astype(np.float32)
+        widest = float(angle[self._any_light].max()) if self._any_light.any() else 1.0
+        self._angle_fraction_sq = (angle / widest) ** 2
+        v, u = np.mgrid[0:h, 0:w].astype(np.float32)
+        half_diagonal = 0.5 * float(np.hypot(w, h))
+        self._u_rel = (u - (w - 1) / 2) / half_diagonal
+        self._v_rel = (v - (h - 1) / 2) / half_diagonal
+
+    def board_levels(self, board: Checkerboard, T_cam_board: np.ndarray, appearance: Appearance) -> np.ndarray:
+        """The anti-aliased scene, ``(h, w)`` float32 in [0, 1], before blur,
+        light and noise; 0 where the lens lights no ray."""
+        T = np.asarray(T_cam_board, dtype=np.float64)
+        if T.shape != (4, 4) or not np.isfinite(T).all():
+            raise ValueError(f"T_cam_board must be a finite 4 x 4 matrix, got shape {T.shape}")
+        R, t = T[:3, :3], T[:3, 3]
+        # The board plane in the camera frame: X = R p + t with p_z = 0. A ray d
+        # meets it at depth lam = (n . t) / (n . d), n = R e_z, and the board
+        # point there is p = R^T (lam d - t); below in units of squares.
+        scale = np.array([1 / board.square, 1 / board.square, 1.0])
+        d_dot_axes = (R * scale).T.astype(np.float32) @ self._rays_t
+        offset = _SquareTable.first_square(appearance.margin_squares)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lam = np.float32(R[:, 2] @ t) / d_dot_axes[2]
+            hit = lam > 0
+            x_squares = lam * d_dot_axes[0] - np.float32(R[:, 0] @ t / board.square + offset)
+            y_squares = lam * d_dot_axes[1] - np.float32(R[:, 1] @ t / board.square + offset)
+        table = _SquareTable(board, appearance)
+        w, h = self.camera.size
+        s = self.supersample
+        # Nearest-neighbour lookup rounds: cell k covers [k - 0.5, k + 0.5).
+        map_x = np.where(hit, x_squares - np.float32(0.5), np.float32(_MISS)).reshape(h * s, w * s)
+        map_y = np.where(hit, y_squares - np.float32(0.5), np.float32(_MISS)).reshape(h * s, w * s)
+        levels = cv2.remap(table.levels, map_x, map_y, cv2.INTER_NEAREST,
+                           borderMode=cv2.BORDER_CONSTANT, borderValue=float(appearance.background))
+        levels *= self._lit
+        return cv2.resize(levels, (w, h), interpolation=cv2.INTER_AREA)  # the s x s box average
+
+    def render(self, board: Checkerboard, T_cam_board: np.ndarray, rng: RandomLike = None,
+               appearance: Optional[Appearance] = None) -> np.ndarray:
+        """The ``(h, w)`` uint8 image of ``board`` at ``T_cam_board``."""
+        look = appearance or Appearance()
+        gen = as_generator(rng)
+        image = self.board_levels(board, T_cam_board, look)
+        if look.blur_sigma > 0:
+            image = cv2.GaussianBlur(image, (0, 0), look.blur_sigma, borderType=cv2.BORDER_REPLICATE)
+        direction = gen.uniform(0, 2 * np.pi)
+        ramp = self._u_rel * np.float32(np.cos(direction)) + self._v_rel * np.float32(np.sin(direction))
+        exposure = gen.uniform(*look.exposure)
+        gain = np.float32(exposure) * (1 - np.float32(look.vignetting) * self._angle_fraction_sq) \
+            * (1 + np.float32(look.gradient) * ramp)
+        grey = image * gain * np.float32(255)
+        if look.noise_sigma > 0:
+            grey += gen.normal(0.0, look.noise_sigma, grey.shape).astype(np.float32)
+        grey[~self._any_light] = 0.0
+        return np.clip(np.rint(grey), 0, 255).astype(np.uint8)
+
+
+def render_board(camera: CameraModel, board: Checkerboard, T_cam_board: np.ndarray, supersample: int = 3,
+                 *, max_angle: Optional[float] = None, rng: RandomLike = None,
+                 appearance: Optional[Appearance] = None) -> np.ndarray:
+    """The ``(h, w)`` uint8 grey image of ``board`` seen by ``camera`` at pose
+    ``T_cam_board`` (4 x 4, board frame to camera frame).
+
+    ``max_angle`` (radians) is the lens's image circle: rays beyond it are
+    black. ``rng`` (a numpy Generator or a seed; None: seed 0) drives the
+    noise and lighting, so equal seeds give equal images. To render many
+    frames through one camera, make one :class:`Renderer` and call its
+    ``render``: the sub-pixel rays are then unprojected only once.
+    """
+    return Renderer(camera, supersample, max_angle).render(board, T_cam_board, rng, appearance)
