@@ -1,5 +1,5 @@
 """The subcommands of ``conica``; add a module here and one entry below."""
 
-from . import info
+from . import demo, info, synth
 
-COMMANDS = [info]
+COMMANDS = [info, synth, demo]

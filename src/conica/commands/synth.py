@@ -1,0 +1,55 @@
+"""``conica synth --lens LENS --out DIR``: synthetic board images with ground truth."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..errors import CommandError
+from ..targets import Checkerboard
+from ..synth import DEFAULT_BOARD, PRESETS, render_dataset
+
+
+def stderr_progress(command: str):
+    """A progress callback that reports ``done/total`` images on stderr."""
+    def report(done: int, total: int) -> None:
+        print(f"conica {command}: rendered {done}/{total} images", file=sys.stderr, flush=True)
+    return report
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        board = Checkerboard(args.cols, args.rows, args.square)
+        truth = render_dataset(args.lens, args.out, frames=args.frames, board=board, seed=args.seed,
+                               force=args.force, supersample=args.supersample,
+                               progress=stderr_progress("synth"))
+    except (ValueError, RuntimeError, OSError) as e:
+        raise CommandError(str(e)) from None
+    print(f"wrote {len(truth.frames)} images and truth.json to {args.out} "
+          f"({truth.camera.model}, {truth.camera.size[0]} x {truth.camera.size[1]})")
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "synth", help="render synthetic board images with their ground truth",
+        description="Render checkerboard images through a lens (a preset or a YAML camera file) with "
+                    "poses that cover its field of view, and write DIR/img_000.png ... and DIR/truth.json: "
+                    "the true camera, the board, and per image its pose T_cam_board and the true pixel "
+                    "of every corner in board-id order (docs/synthetic.md). The same --seed gives the "
+                    "same images.")
+    p.add_argument("--lens", required=True,
+                   help=f"a preset ({', '.join(PRESETS)}) or a YAML camera file")
+    p.add_argument("--board", choices=["checkerboard"], default="checkerboard", help="the target type")
+    p.add_argument("--cols", type=int, default=DEFAULT_BOARD.cols, help="inner corners per row (default %(default)s)")
+    p.add_argument("--rows", type=int, default=DEFAULT_BOARD.rows,
+                   help="inner corners per column (default %(default)s)")
+    p.add_argument("--square", type=float, default=DEFAULT_BOARD.square,
+                   help="square side in metres (default %(default)s)")
+    p.add_argument("--frames", type=int, default=30, help="number of images (default %(default)s)")
+    p.add_argument("--out", required=True, help="the output folder; must be absent or empty unless --force")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default %(default)s)")
+    p.add_argument("--supersample", type=int, default=3,
+                   help="sub-pixels per pixel along each axis (default %(default)s)")
+    p.add_argument("--force", action="store_true", help="replace a non-empty output folder")
+    p.set_defaults(run=run)
