@@ -22,6 +22,8 @@
 
 namespace conica::calib::detail {
 
+inline constexpr double kFunctionTolerance = 1e-10, kParameterTolerance = 1e-10;
+
 using PoseManifold = ceres::ProductManifold<ceres::EigenQuaternionManifold, ceres::EuclideanManifold<3>>;
 
 /// Ceres' loss of that kind and scale (pixels); nullptr for Loss::kNone.
@@ -132,6 +134,10 @@ CalibrationResult solve_model(const std::vector<double>& initial_params, const T
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = ceres::DENSE_SCHUR;
   solver_options.max_num_iterations = options.max_iterations;
+  // Tighter than Ceres' defaults (1e-6, 1e-8): a calibration is small, and
+  // correlated distortion terms (kb4's k1..k4) need the last few iterations.
+  solver_options.function_tolerance = kFunctionTolerance;
+  solver_options.parameter_tolerance = kParameterTolerance;
   solver_options.num_threads = options.threads;
   solver_options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
