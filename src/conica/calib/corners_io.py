@@ -1,0 +1,224 @@
+"""Corner files: calibrating from corners detected elsewhere, or earlier.
+
+conica's own format (``.json``; docs/calibration.md), one file for all frames::
+
+    {"format": "conica-corners", "version": 1,
+     "image_size": [width, height],
+     "board": {"type": "checkerboard", "cols": 8, "rows": 6, "square": 0.0244},
+     "frames": [{"image": "left/img_000.png", "ids": [0, 1, ...],
+                 "corners_px": [[u, v], ...]}, ...]}
+
+Ids and the board frame are those of :class:`conica.Checkerboard`; pixels
+follow docs/conventions.md (centre of the top-left pixel at (0, 0)).
+
+BabelCalib's ``.orpc`` (one file per image), as its ``loadORPC.m`` reads it:
+five ``key: value`` header lines (``filename``, ``width``, ``height``,
+``num_corners``, ``encoding``), then one corner a line, ``board,point,flag,u,v``,
+where ``point`` indexes the points of that board in the target's ``.dsc``
+file and pixels are 0-based like ours. The ``.dsc`` starts each board with
+``board,rows+1,cols+1,feature_mm`` and ``tag_family,tag_border``, then one
+line per point, ``tag,i,j,x,y,z`` with the position in centimetres. A
+rectangular single-board target whose points lie on a regular grid
+``(x0 + i s, y0 + j s)`` is the :class:`~conica.Checkerboard` of square s
+shifted by ``(x0, y0)``, so point (i, j) gets id ``j * cols + i``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from ..atomic import write_text_atomic
+from ..targets import Checkerboard
+from .observations import Frame, Observations
+
+__all__ = ["CORNER_SUFFIXES", "CornerFileError", "read_corner_files", "read_corners_json",
+           "write_corners_json", "read_dsc", "find_dsc"]
+
+CORNER_SUFFIXES = (".json", ".orpc")
+PathLike = Union[str, os.PathLike]
+#: How far a .dsc position may be from the regular grid, relative to the square.
+_GRID_TOLERANCE = 1e-4
+_DSC_SEARCH_LEVELS = 3
+
+
+class CornerFileError(ValueError):
+    """A corner or target file that cannot be used; names the file and the field or line."""
+
+
+def _board_from_dict(path: PathLike, doc) -> Checkerboard:
+    if not isinstance(doc, dict) or doc.get("type") != "checkerboard":
+        raise CornerFileError(f"{path}: field 'board': expected {{\"type\": \"checkerboard\", ...}}, got {doc!r}")
+    try:
+        return Checkerboard(int(doc["cols"]), int(doc["rows"]), float(doc["square"]))
+    except KeyError as e:
+        raise CornerFileError(f"{path}: field 'board.{e.args[0]}': missing") from None
+    except (TypeError, ValueError) as e:
+        raise CornerFileError(f"{path}: field 'board': {e}") from None
+
+
+def read_corners_json(path: PathLike) -> Observations:
+    """The observations in a conica corners file."""
+    try:
+        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+    except OSError as e:
+        raise CornerFileError(f"{path}: cannot read the file ({e.strerror})") from None
+    except ValueError as e:
+        raise CornerFileError(f"{path}: not valid JSON ({e})") from None
+    if not isinstance(doc, dict) or doc.get("format") != "conica-corners":
+        raise CornerFileError(f"{path}: field 'format': expected \"conica-corners\"")
+    size = doc.get("image_size")
+    if (not isinstance(size, list) or len(size) != 2
+            or not all(isinstance(s, int) and not isinstance(s, bool) and s > 0 for s in size)):
+        raise CornerFileError(f"{path}: field 'image_size': expected [width, height] of whole numbers > 0, got {size!r}")
+    board = _board_from_dict(path, doc.get("board"))
+    frames_doc = doc.get("frames")
+    if not isinstance(frames_doc, list):
+        raise CornerFileError(f"{path}: field 'frames': expected a list")
+    frames = []
+    for k, f in enumerate(frames_doc):
+        where = f"{path}: field 'frames[{k}]"
+        try:
+            ids = np.asarray(f["ids"], dtype=np.int64)
+            uv = np.asarray(f["corners_px"], dtype=np.float64)
+            name = str(f.get("image", f"frame {k}"))
+        except KeyError as e:
+            raise CornerFileError(f"{where}.{e.args[0]}': missing") from None
+        except (TypeError, ValueError) as e:
+            raise CornerFileError(f"{where}': {e}") from None
+        if ids.ndim != 1 or uv.shape != (ids.size, 2):
+            raise CornerFileError(f"{where}': {ids.size} ids need corners_px of shape ({ids.size}, 2), got {uv.shape}")
+        if ids.size and (ids.min() < 0 or ids.max() >= board.num_points or np.unique(ids).size != ids.size):
+            raise CornerFileError(f"{where}.ids': ids must be distinct and in 0..{board.num_points - 1}")
+        if not np.isfinite(uv).all():
+            raise CornerFileError(f"{where}.corners_px': not all finite")
+        frames.append(Frame(name, ids, uv))
+    return Observations((size[0], size[1]), board, frames)
+
+
+def write_corners_json(observations: Observations, path: PathLike) -> None:
+    """Writes ``observations`` as a conica corners file, atomically."""
+    doc = {"format": "conica-corners", "version": 1, "image_size": list(observations.image_size),
+           "board": observations.board.to_dict(),
+           "frames": [{"image": f.name, "ids": f.ids.tolist(), "corners_px": f.corners_px.tolist()}
+                      for f in observations.frames]}
+    write_text_atomic(path, json.dumps(doc, indent=1))
+
+
+def read_dsc(path: PathLike) -> Tuple[Checkerboard, Dict[int, int]]:
+    """The board of a single-board rectangular BabelCalib ``.dsc`` target,
+    and the map from its point index to the board id."""
+    try:
+        lines = [ln.strip() for ln in Path(path).read_text(encoding="utf-8").splitlines() if ln.strip()]
+    except OSError as e:
+        raise CornerFileError(f"{path}: cannot read the file ({e.strerror})") from None
+    try:
+        _board, rows1, cols1, feature_mm = lines[0].split(",")
+        n = (int(rows1) - 1) * (int(cols1) - 1)
+        square = float(feature_mm) / 1000.0
+    except (IndexError, ValueError):
+        raise CornerFileError(f"{path}: line 1: expected 'board,rows+1,cols+1,feature_mm'") from None
+    if int(cols1) == 0:
+        raise CornerFileError(f"{path}: line 1: a triangular (Deltille) board; only rectangular grids are supported")
+    if len(lines) < 2 + n:
+        raise CornerFileError(f"{path}: {len(lines) - 2} point lines, the board in line 1 needs {n}")
+    if len(lines) > 2 + n:
+        raise CornerFileError(f"{path}: line {3 + n}: a second board; only single-board targets are supported")
+    nodes = np.empty((n, 2), dtype=np.int64)
+    xy = np.empty((n, 2))
+    for k, line in enumerate(lines[2:2 + n]):
+        try:
+            _, i, j, x, y, _z = line.split(",")
+            nodes[k] = int(i), int(j)
+            xy[k] = float(x) / 100.0, float(y) / 100.0  # centimetres
+        except ValueError:
+            raise CornerFileError(f"{path}: line {k + 3}: expected 'tag,i,j,x,y,z', got {line!r}") from None
+    origin = xy - nodes * square
+    if np.abs(origin - origin[0]).max() > _GRID_TOLERANCE * square:
+        raise CornerFileError(f"{path}: the points are not a regular grid of {square * 1000:g} mm squares")
+    cols, rows = int(nodes[:, 0].max()) + 1, int(nodes[:, 1].max()) + 1  # i runs along x
+    ids = nodes[:, 1] * cols + nodes[:, 0]
+    if nodes.min() < 0 or cols * rows != n or np.unique(ids).size != n:
+        raise CornerFileError(f"{path}: the node indices (i, j) do not cover a {n}-point grid once each")
+    return Checkerboard(cols, rows, square), {k: int(v) for k, v in enumerate(ids)}
+
+
+def find_dsc(orpc: Path) -> Optional[Path]:
+    """The one ``.dsc`` file in the folder of ``orpc`` or up to three above it."""
+    folder = orpc.resolve().parent
+    for _ in range(_DSC_SEARCH_LEVELS + 1):
+        found = sorted(folder.glob("*.dsc"))
+        if len(found) == 1:
+            return found[0]
+        if len(found) > 1:
+            return None
+        folder = folder.parent
+    return None
+
+
+def _read_orpc(path: Path, id_of_point: Dict[int, int]) -> Tuple[Frame, Tuple[int, int]]:
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except OSError as e:
+        raise CornerFileError(f"{path}: cannot read the file ({e.strerror})") from None
+    header = {}
+    for k, line in enumerate(lines[:5]):
+        key, sep, value = line.partition(":")
+        if not sep:
+            raise CornerFileError(f"{path}: line {k + 1}: expected 'key: value', got {line!r}")
+        header[key.strip()] = value.strip()
+    try:
+        size = (int(header["width"]), int(header["height"]))
+        count = int(header["num_corners"])
+    except (KeyError, ValueError):
+        raise CornerFileError(f"{path}: header: needs whole-number width, height and num_corners") from None
+    rows = [ln for ln in lines[5:] if ln.strip()]
+    if len(rows) != count:
+        raise CornerFileError(f"{path}: header says {count} corners, found {len(rows)} lines")
+    ids, uv = [], []
+    for k, line in enumerate(rows):
+        try:
+            board, point, _flag, u, v = line.split(",")
+            board_i, point_i = int(board), int(point)
+            uv.append((float(u), float(v)))
+        except ValueError:
+            raise CornerFileError(f"{path}: line {k + 6}: expected 'board,point,flag,u,v', got {line!r}") from None
+        if board_i != 0 or point_i not in id_of_point:
+            raise CornerFileError(f"{path}: line {k + 6}: board {board_i} point {point_i} is not in the target")
+        ids.append(id_of_point[point_i])
+    name = str(path.with_name(header.get("filename", path.name)))
+    return Frame(name, np.array(ids, dtype=np.int64), np.array(uv).reshape(-1, 2)), size
+
+
+def read_corner_files(paths: Sequence[PathLike], dsc: Optional[PathLike] = None) -> Observations:
+    """The observations in corner files: conica ``.json`` files (merged; their
+    boards and image sizes must agree) or BabelCalib ``.orpc`` files with
+    their ``.dsc`` (given, or found beside them)."""
+    paths = [Path(p) for p in paths]
+    kinds = {p.suffix.lower() for p in paths}
+    if not paths or not kinds <= set(CORNER_SUFFIXES) or len(kinds) != 1:
+        raise CornerFileError("corner files must be all .json or all .orpc: " + ", ".join(map(str, paths[:3])))
+    if kinds == {".json"}:
+        parts = [read_corners_json(p) for p in paths]
+        for p, part in zip(paths[1:], parts[1:]):
+            if part.board != parts[0].board or part.image_size != parts[0].image_size:
+                raise CornerFileError(f"{p}: board or image size differs from {paths[0]}")
+        return Observations(parts[0].image_size, parts[0].board, [f for part in parts for f in part.frames])
+    dsc_path = Path(dsc) if dsc is not None else find_dsc(paths[0])
+    if dsc_path is None:
+        raise CornerFileError(f"{paths[0]}: no single .dsc target file beside it or up to "
+                              f"{_DSC_SEARCH_LEVELS} folders above; name one with --dsc")
+    board, id_of_point = read_dsc(dsc_path)
+    frames: List[Frame] = []
+    size0 = None
+    for p in paths:
+        frame, size = _read_orpc(p, id_of_point)
+        if size0 is not None and size != size0:
+            raise CornerFileError(f"{p}: image size {size} differs from {paths[0]}'s {size0}")
+        size0 = size
+        frames.append(frame)
+    return Observations(size0, board, frames)

@@ -1,0 +1,63 @@
+"""Checkerboard corners in one gray image.
+
+OpenCV's ``findChessboardCornersSB`` first (with ``CALIB_CB_EXHAUSTIVE |
+CALIB_CB_ACCURACY``; docs/calibration.md has the measurements behind the
+choice), then, where it finds nothing, the classic ``findChessboardCorners``
+refined by ``cornerSubPix``. The classic detector copes better with strong
+fisheye distortion, where the sector-based one often gives up. The grid is
+then given the board's ids (:func:`conica.calib.orient.label_grid`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import cv2
+import numpy as np
+
+from ..targets import Checkerboard
+from .orient import label_grid
+
+__all__ = ["DETECTOR_VERSION", "Detection", "detect_checkerboard"]
+
+#: Part of every cache key: change it whenever detection results could change.
+DETECTOR_VERSION = "checkerboard-1"
+
+SB_FLAGS = cv2.CALIB_CB_EXHAUSTIVE | cv2.CALIB_CB_ACCURACY
+CLASSIC_FLAGS = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE
+#: cornerSubPix stops after this many iterations or a step below this (px).
+SUBPIX_CRITERIA = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 50, 1e-3)
+#: cornerSubPix half-window as a fraction of the shortest corner spacing, so
+#: that the window never reaches the next corner; clamped to [2, 11] px.
+SUBPIX_WINDOW_FRACTION = 0.3
+
+
+@dataclass(frozen=True)
+class Detection:
+    corners_px: np.ndarray  #: (cols * rows, 2), in board id order
+    method: str  #: "sb" or "classic"
+    orientation: str  #: "colour" or "symmetric-rule" (conica.calib.orient)
+
+
+def _subpix_half_window(corners: np.ndarray, board: Checkerboard) -> int:
+    grid = corners.reshape(board.rows, board.cols, 2)
+    along_row = np.linalg.norm(np.diff(grid, axis=1), axis=-1).min()
+    along_col = np.linalg.norm(np.diff(grid, axis=0), axis=-1).min()
+    return int(np.clip(SUBPIX_WINDOW_FRACTION * min(along_row, along_col), 2, 11))
+
+
+def detect_checkerboard(gray: np.ndarray, board: Checkerboard) -> Optional[Detection]:
+    """The inner corners of ``board`` in the 8-bit gray image, or None."""
+    size = (board.cols, board.rows)
+    found, corners = cv2.findChessboardCornersSB(gray, size, flags=SB_FLAGS)
+    method = "sb"
+    if not found:
+        found, corners = cv2.findChessboardCorners(gray, size, flags=CLASSIC_FLAGS)
+        if not found:
+            return None
+        method = "classic"
+        half = _subpix_half_window(corners.reshape(-1, 2), board)
+        corners = cv2.cornerSubPix(gray, corners, (half, half), (-1, -1), SUBPIX_CRITERIA)
+    labelled, how = label_grid(corners.reshape(-1, 2), gray, board)
+    return Detection(corners_px=labelled, method=method, orientation=how)

@@ -1,0 +1,128 @@
+"""Corners of a board in many images: in parallel, cached, with progress.
+
+:func:`extract_corners` reads every file once (its bytes give the cache key,
+see :mod:`conica.calib.cache`), detects the misses on all cores with a
+process pool, and returns :class:`~conica.calib.observations.Observations`
+in the order the images were given. Files that are not images and images of
+another size than the others are not errors: they are named in
+``Observations.skipped`` with the reason; images with no board are listed
+in ``Observations.no_board``; both are reported through ``log``.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections import Counter
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
+
+import cv2
+
+from ..targets import Checkerboard
+from .cache import DetectionCache
+from .detect import Detection, detect_checkerboard
+from .images import ImageReadError, decode_gray
+from .observations import Frame, Observations
+from .progress import Progress
+
+__all__ = ["extract_corners", "warn_to_stderr"]
+
+Result = Tuple[Optional[Detection], Tuple[int, int]]
+
+
+def warn_to_stderr(message: str) -> None:
+    print(f"conica: warning: {message}", file=sys.stderr)
+
+
+def _detect_bytes(data: bytes, name: str, board: Checkerboard) -> Result:
+    gray = decode_gray(data, name)
+    return detect_checkerboard(gray, board), (gray.shape[1], gray.shape[0])
+
+
+def _init_worker() -> None:
+    cv2.setNumThreads(1)  # one process per core already
+
+
+def _detect_all(todo: Dict[str, Tuple[str, bytes]], board: Checkerboard, jobs: int,
+                progress: Progress) -> Dict[str, object]:
+    """key -> Result or ImageReadError, for the images in ``todo`` (key -> (name, bytes))."""
+    out: Dict[str, object] = {}
+    if jobs <= 1 or len(todo) <= 1:
+        for key, (name, data) in todo.items():
+            try:
+                out[key] = _detect_bytes(data, name, board)
+            except ImageReadError as e:
+                out[key] = e
+            progress.advance()
+        return out
+    with ProcessPoolExecutor(max_workers=jobs, initializer=_init_worker) as pool:
+        futures = {key: pool.submit(_detect_bytes, data, name, board) for key, (name, data) in todo.items()}
+        for key, fut in futures.items():
+            try:
+                out[key] = fut.result()
+            except ImageReadError as e:
+                out[key] = e
+            progress.advance()
+    return out
+
+
+def extract_corners(images: Sequence[Path], board: Checkerboard, *, jobs: Optional[int] = None,
+                    cache: Optional[DetectionCache] = None, use_cache: bool = True, quiet: bool = False,
+                    log: Callable[[str], None] = warn_to_stderr) -> Observations:
+    """Detects ``board`` in every image; see the module text.
+
+    ``jobs`` processes (default: every core); ``cache`` defaults to
+    :class:`DetectionCache` in its default folder; ``use_cache=False``
+    neither reads nor writes it."""
+    jobs = jobs or os.cpu_count() or 1
+    cache = cache or DetectionCache()
+    skipped: Dict[str, str] = {}
+    keys: List[Tuple[str, str]] = []  # (name, key) of readable files, in order
+    results: Dict[str, object] = {}
+    todo: Dict[str, Tuple[str, bytes]] = {}
+    for path in images:
+        name = str(path)
+        try:
+            data = Path(path).read_bytes()
+        except OSError as e:
+            skipped[name] = f"cannot read the file ({e.strerror})"
+            continue
+        key = DetectionCache.key(data, board)
+        keys.append((name, key))
+        if key in results or key in todo:
+            continue
+        hit, det, size = cache.get(key) if use_cache else (False, None, None)
+        if hit:
+            results[key] = (det, size)
+        else:
+            todo[key] = (name, data)
+
+    with Progress(len(todo), "detecting corners", quiet=quiet) as bar:
+        fresh = _detect_all(todo, board, jobs, bar)
+    for key, res in fresh.items():
+        results[key] = res
+        if use_cache and not isinstance(res, ImageReadError):
+            cache.put(key, *res)
+
+    usable = [(name, results[key]) for name, key in keys]
+    sizes = Counter(res[1] for _, res in usable if not isinstance(res, ImageReadError))
+    image_size = sizes.most_common(1)[0][0] if sizes else (0, 0)
+    frames: List[Frame] = []
+    no_board: List[str] = []
+    for name, res in usable:
+        if isinstance(res, ImageReadError):
+            skipped[name] = "not an image that OpenCV can decode"
+        elif res[1] != image_size:
+            skipped[name] = f"image size {res[1][0]}x{res[1][1]} differs from the others' {image_size[0]}x{image_size[1]}"
+        elif res[0] is None:
+            no_board.append(name)
+        else:
+            frames.append(Frame(name, board.ids, res[0].corners_px))
+    for name, why in skipped.items():
+        log(f"{name}: {why}; skipped")
+    if no_board:
+        log(f"no {board.cols}x{board.rows} checkerboard found in {len(no_board)} of {len(keys)} images: "
+            + ", ".join(no_board))
+    return Observations(image_size, board, frames, skipped, no_board)

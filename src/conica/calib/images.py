@@ -1,0 +1,80 @@
+"""Reading calibration images as 8-bit gray, whatever their file format.
+
+PNG, JPEG, PGM/PPM, BMP and TIFF, 8 or 16 bits, gray or colour. A 16-bit
+image is scaled by its own range (the 0.1 and 99.9 percentiles map to 0 and
+255) rather than divided by 256, because cameras often store 10 or 12
+significant bits in a 16-bit container, which a plain shift would leave
+nearly black.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import List, Sequence, Tuple, Union
+
+import cv2
+import numpy as np
+
+__all__ = ["IMAGE_SUFFIXES", "ImageReadError", "decode_gray", "read_gray", "list_inputs"]
+
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".pgm", ".ppm", ".pnm", ".bmp", ".tif", ".tiff")
+
+#: Percentiles of a 16-bit image's values that map to black and white.
+_STRETCH_PERCENTILES = (0.1, 99.9)
+
+
+class ImageReadError(ValueError):
+    """A file that is not an image this module can decode; names the file."""
+
+
+def _to_gray8(image: np.ndarray) -> np.ndarray:
+    if image.ndim == 3:
+        code = cv2.COLOR_BGRA2GRAY if image.shape[2] == 4 else cv2.COLOR_BGR2GRAY
+        image = cv2.cvtColor(image, code)
+    if image.dtype == np.uint8:
+        return image
+    lo, hi = np.percentile(image, _STRETCH_PERCENTILES)
+    if not hi > lo:
+        hi = lo + 1.0
+    scaled = (image.astype(np.float64) - lo) * (255.0 / (hi - lo))
+    return np.clip(np.rint(scaled), 0, 255).astype(np.uint8)
+
+
+def decode_gray(data: bytes, name: str) -> np.ndarray:
+    """The 8-bit gray image encoded in ``data`` (the bytes of a file called ``name``)."""
+    buf = np.frombuffer(data, dtype=np.uint8)
+    image = cv2.imdecode(buf, cv2.IMREAD_UNCHANGED) if buf.size else None
+    if image is None:
+        raise ImageReadError(f"{name}: not an image that OpenCV can decode")
+    if image.dtype not in (np.uint8, np.uint16) or image.ndim not in (2, 3):
+        raise ImageReadError(f"{name}: unsupported image type {image.dtype} with shape {image.shape}")
+    return _to_gray8(image)
+
+
+def read_gray(path: Union[str, os.PathLike]) -> Tuple[np.ndarray, bytes]:
+    """The image at ``path`` as 8-bit gray, and the file's bytes."""
+    try:
+        data = Path(path).read_bytes()
+    except OSError as e:
+        raise ImageReadError(f"{path}: cannot read the file ({e.strerror})") from None
+    return decode_gray(data, str(path)), data
+
+
+def list_inputs(inputs: Sequence[Union[str, os.PathLike]]) -> List[Path]:
+    """The files named by ``inputs``: files as given, folders expanded to the
+    image and corner files directly inside them, sorted by name. A name that
+    does not exist raises FileNotFoundError."""
+    from .corners_io import CORNER_SUFFIXES
+
+    files: List[Path] = []
+    for item in inputs:
+        p = Path(item)
+        if p.is_dir():
+            files.extend(sorted(f for f in p.iterdir()
+                                if f.is_file() and f.suffix.lower() in IMAGE_SUFFIXES + CORNER_SUFFIXES))
+        elif p.exists():
+            files.append(p)
+        else:
+            raise FileNotFoundError(f"{p}: no such file or folder")
+    return files
