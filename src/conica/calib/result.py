@@ -1,0 +1,51 @@
+"""What a calibration returns: :class:`CalibrationResult`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Tuple
+
+import numpy as np
+
+from ..models import CameraModel
+from ..targets import Checkerboard
+
+__all__ = ["FrameReport", "CalibrationResult"]
+
+
+@dataclass
+class FrameReport:
+    name: str
+    corners: int  #: corners detected
+    inliers: int  #: corners used in the final solve
+    rms_px: float  #: RMS residual norm of its inliers; NaN when the frame was rejected
+    status: str  #: "used", or why the frame was not used
+
+
+@dataclass
+class CalibrationResult:
+    """A calibration of one camera.
+
+    ``sigma_px`` are the standard deviations of the x and y residuals (the
+    paper's Table I); ``rms_px`` is the root mean square of the residual
+    norms, OpenCV's "RMS". Both are over the corners used."""
+
+    camera: CameraModel
+    stddev: Dict[str, float]  #: parameter -> standard deviation (0 for fixed ones)
+    rms_px: float
+    sigma_px: Tuple[float, float]
+    frames: List[FrameReport]  #: every frame that had corners, in input order
+    frames_used: int
+    frames_total: int  #: images (or corner-file frames) given, with or without a board
+    corners_used: int
+    outliers: Dict[str, object]  #: {"corners": n, "frames": n, "threshold_px": x, "reasons": {...}}
+    solve_s: float  #: the Ceres time of all solves (the detection excluded)
+    board: Checkerboard
+    poses: Dict[str, np.ndarray]  #: frame name -> T_cam_board (qw qx qy qz tx ty tz)
+    #: per corner: (frame name, id, u, v, du, dv, status) with du, dv = projected - observed
+    residuals: List[tuple]
+    skipped: Dict[str, str] = field(default_factory=dict)  #: inputs not used at all, and why
+    fixed: Tuple[str, ...] = ()
+    iterations: int = 0
+    message: str = ""
+    covariance: Optional[np.ndarray] = None

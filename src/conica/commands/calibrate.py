@@ -1,0 +1,91 @@
+"""``conica calibrate IMAGES_OR_DIRS... --cols C --rows R --square S --model M --out DIR``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..calib.calibrate import calibrate, load_observations
+from ..calib.compare import DEFAULT_FOLDS, compare_models, comparison_table, write_comparison
+from ..calib.output import frame_table, summary
+from ..errors import CommandError
+from ..models import MODELS
+from ..targets import Checkerboard
+
+
+def _board(args: argparse.Namespace):
+    given = [args.cols, args.rows, args.square]
+    if all(v is None for v in given):
+        return None
+    if any(v is None for v in given):
+        raise CommandError("a checkerboard needs all of --cols, --rows and --square")
+    try:
+        return Checkerboard(args.cols, args.rows, args.square)
+    except ValueError as e:
+        raise CommandError(str(e)) from None
+
+
+def _names(text: str, what: str) -> list:
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise CommandError(f"{what}: expected a comma-separated list, got {text!r}")
+    return names
+
+
+def run(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    if (out / "camera.yaml").exists() and not args.force:
+        raise CommandError(f"{out / 'camera.yaml'} exists; use --force to overwrite it")
+    compare = _names(args.compare, "--compare") if args.compare else []
+    for name in [args.model] + compare:
+        if name not in MODELS:
+            raise CommandError(f"unknown camera model '{name}' (known: {', '.join(MODELS)})")
+    fixed = None if args.fix is None else ([] if args.fix == "none" else _names(args.fix, "--fix"))
+    obs = load_observations(args.inputs, _board(args), dsc=args.dsc, jobs=args.jobs, quiet=args.quiet,
+                            use_cache=not args.no_cache)
+    result = calibrate(obs, model=args.model, out=out, force=args.force, fixed=fixed)
+    print(frame_table(result))
+    print()
+    print(summary(result))
+    print(f"wrote {out / 'camera.yaml'}, {out / 'residuals.csv'}, {out / 'corners.json'}")
+    if compare:
+        rows = compare_models(obs, compare, folds=args.folds)
+        write_comparison(rows, out / "comparison.json")
+        print()
+        print(comparison_table(rows))
+        print(f"wrote {out / 'comparison.json'}")
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "calibrate", help="calibrate a camera from checkerboard images or corner files",
+        description="Detect the checkerboard's inner corners in every image (in parallel, cached by image "
+                    "content), find an initial camera with no guess from you, solve the intrinsics and all "
+                    "board poses jointly with outlier rejection, and write DIR/camera.yaml (with the "
+                    "standard deviations and a calibration block), DIR/residuals.csv and DIR/corners.json. "
+                    "Instead of images, give corner files: conica's .json (see docs/calibration.md) or "
+                    "BabelCalib's .orpc (with the target's .dsc beside them or named by --dsc).")
+    p.add_argument("inputs", nargs="+", metavar="IMAGES_OR_DIRS",
+                   help="images (PNG, JPEG, PGM, BMP, TIFF; 8 or 16 bit), folders of them, or corner files")
+    p.add_argument("--board", choices=["checkerboard"], default="checkerboard", help="the target (default: %(default)s)")
+    p.add_argument("--cols", type=int, help="inner corners per row (OpenCV's patternSize width)")
+    p.add_argument("--rows", type=int, help="inner corners per column")
+    p.add_argument("--square", type=float, help="side of a square, metres")
+    p.add_argument("--model", default="eucm", help=f"camera model: {', '.join(MODELS)} (default: %(default)s)")
+    p.add_argument("--out", required=True, metavar="DIR", help="folder for the results (created if needed)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing DIR/camera.yaml")
+    p.add_argument("--compare", metavar="M1,M2,...",
+                   help="also fit these models on the same corners and write DIR/comparison.json "
+                        "(sigma, RMS, solve time and a cross-validated RMS per model)")
+    p.add_argument("--folds", type=int, default=DEFAULT_FOLDS, help="cross-validation folds for --compare "
+                                                                     "(default: %(default)s)")
+    p.add_argument("--fix", metavar="P1,P2,...|none",
+                   help="parameters to hold at their initial value (default: the pinhole's k4,k5,k6; "
+                        "'none' frees all)")
+    p.add_argument("--dsc", help="BabelCalib target file for .orpc corner files")
+    p.add_argument("--jobs", type=int, help="detection processes (default: every core)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--no-cache", action="store_true", help="neither read nor write the detection cache "
+                                                            "($CONICA_CACHE_DIR or ~/.cache/conica)")
+    p.set_defaults(run=run)
