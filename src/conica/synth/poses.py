@@ -16,8 +16,9 @@ Each pose is built from a direction and a few angles:
 
 A pose is kept only if :func:`pose_problem` finds nothing wrong: the camera
 sees the printed side, every inner corner projects validly inside the image
-and the lens's image circle with a margin, the whole pattern (its outer
-squares) lies inside them, and the squares are large enough to detect.
+and the lens's image circle with a margin, the whole pattern and half a
+square of its white margin lie inside them, and the squares are large enough
+to detect.
 """
 
 from __future__ import annotations
@@ -52,10 +53,14 @@ class PoseLimits:
     min_square_px: the shortest distance between neighbouring corners.
     max_view_deg: the largest angle between the board's normal and the line
         of sight to a corner (a board seen edge-on cannot be detected).
+    quiet_zone_squares: how much of the white margin around the pattern must
+        be inside the image and the image circle, in squares (a detector
+        needs white around the outer black squares).
     """
 
     def __init__(self, camera: CameraModel, *, margin_px: Optional[float] = None, max_angle: Optional[float] = None,
-                 angle_margin_deg: float = 3.0, min_square_px: float = 10.0, max_view_deg: float = 75.0) -> None:
+                 angle_margin_deg: float = 3.0, min_square_px: float = 10.0, max_view_deg: float = 75.0,
+                 quiet_zone_squares: float = 0.5) -> None:
         if camera.size is None:
             raise ValueError("sample_poses: the camera needs an image size")
         w, h = camera.size
@@ -65,13 +70,16 @@ class PoseLimits:
         self.corner_angle = self.max_angle - np.radians(angle_margin_deg)
         self.min_square_px = float(min_square_px)
         self.max_view = np.radians(max_view_deg)
+        self.quiet_zone_squares = float(quiet_zone_squares)
 
 
-def _outline(board: Checkerboard, per_square: int = 4) -> np.ndarray:
-    """Points along the outer edge of the pattern's squares, board frame."""
+def _outline(board: Checkerboard, beyond_squares: float, per_square: int = 4) -> np.ndarray:
+    """Points along a rectangle ``beyond_squares`` squares outside the
+    pattern's outer edge, board frame."""
     s = board.square
-    xs = np.linspace(-s, board.cols * s, (board.cols + 1) * per_square + 1)
-    ys = np.linspace(-s, board.rows * s, (board.rows + 1) * per_square + 1)
+    lo = -(1 + beyond_squares) * s
+    xs = np.linspace(lo, (board.cols + beyond_squares) * s, (board.cols + 2) * per_square + 1)
+    ys = np.linspace(lo, (board.rows + beyond_squares) * s, (board.rows + 2) * per_square + 1)
     edges = [np.stack([xs, np.full_like(xs, ys[0])], 1), np.stack([xs, np.full_like(xs, ys[-1])], 1),
              np.stack([np.full_like(ys, xs[0]), ys], 1), np.stack([np.full_like(ys, xs[-1]), ys], 1)]
     xy = np.concatenate(edges)
@@ -90,7 +98,8 @@ def pose_problem(camera: CameraModel, board: Checkerboard, T_cam_board: np.ndarr
         return "the camera sees the back of the board"
     w, h = camera.size
     m = limits.margin_px
-    for what, points, margin in (("a corner", board.points, m), ("the pattern", _outline(board), 0.0)):
+    quiet_zone = _outline(board, limits.quiet_zone_squares)
+    for what, points, margin in (("a corner", board.points, m), ("the pattern's white margin", quiet_zone, 0.0)):
         X = _transform(T_cam_board, points)
         uv, valid = camera.project(X)
         if not valid.all():

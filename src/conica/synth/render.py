@@ -109,28 +109,40 @@ class Renderer:
         self.camera = camera
         self.supersample = s = int(supersample)
         w, h = camera.size
+        self._fine_shape = (h * s, w * s)
         fine_uv = np.empty((h, s, w, s, 2))
         du, dv = subpixel_offsets(s)
         fine_uv[..., 0] = np.arange(w)[None, None, :, None] + du[None, :, None, :]
         fine_uv[..., 1] = np.arange(h)[:, None, None, None] + dv[None, :, None, :]
-        fine_uv = fine_uv.reshape(h * s, w * s, 2)
-        rays, lit = camera.unproject(fine_uv)
+        rays, lit = camera.unproject(fine_uv.reshape(-1, 2))  # NaN where there is no ray
+        del fine_uv
+        self._rays_t = np.ascontiguousarray(rays.T, dtype=np.float32)
+        del rays
+        z = self._rays_t[2]
         if max_angle is not None:
             with np.errstate(invalid="ignore"):
-                lit &= rays[..., 2] >= np.cos(max_angle)
-        rays[~lit] = (0.0, 0.0, 1.0)  # harmless arithmetic; masked out by `lit`
-        self._rays_t = np.ascontiguousarray(rays.reshape(-1, 3).T, dtype=np.float32)
-        self._lit = lit.astype(np.float32)
-        lit_fraction = lit.reshape(h, s, w, s).mean(axis=(1, 3), dtype=np.float32)
+                lit &= z >= np.cos(max_angle)
+        self._lit = lit.astype(np.float32).reshape(self._fine_shape)
+        lit_fraction = self._box_average(self._lit)
         self._any_light = lit_fraction > 0
-        cos_angle = rays[..., 2].reshape(h, s, w, s).mean(axis=(1, 3))
-        angle = np.arccos(np.clip(cos_angle, -1.0, 1.0)).astype(np.float32)
-        widest = float(angle[self._any_light].max()) if self._any_light.any() else 1.0
-        self._angle_fraction_sq = (angle / widest) ** 2
+        z_lit = self._box_average(np.where(lit, z, np.float32(0)).reshape(self._fine_shape))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            angle = np.arccos(np.clip(z_lit / lit_fraction, -1.0, 1.0))  # of the lit part of each pixel
+        angle[~self._any_light] = 0.0
+        widest = float(angle.max()) or 1.0
+        self._angle_fraction_sq = (angle / np.float32(widest)) ** 2
         v, u = np.mgrid[0:h, 0:w].astype(np.float32)
         half_diagonal = 0.5 * float(np.hypot(w, h))
         self._u_rel = (u - (w - 1) / 2) / half_diagonal
         self._v_rel = (v - (h - 1) / 2) / half_diagonal
+        # Work buffers for board_levels, kept so that no frame pays for new pages.
+        self._axes = np.empty_like(self._rays_t)
+        self._hit = np.empty(self._rays_t.shape[1], dtype=bool)
+        self._levels = np.empty(self._fine_shape, dtype=np.float32)
+
+    def _box_average(self, fine: np.ndarray) -> np.ndarray:
+        """The mean of every pixel's s x s sub-pixels, ``(h, w)``."""
+        return cv2.resize(fine, self.camera.size, interpolation=cv2.INTER_AREA)
 
     def board_levels(self, board: Checkerboard, T_cam_board: np.ndarray, appearance: Appearance) -> np.ndarray:
         """The anti-aliased scene, ``(h, w)`` float32 in [0, 1], before blur,
@@ -141,25 +153,25 @@ class Renderer:
         R, t = T[:3, :3], T[:3, 3]
         # The board plane in the camera frame: X = R p + t with p_z = 0. A ray d
         # meets it at depth lam = (n . t) / (n . d), n = R e_z, and the board
-        # point there is p = R^T (lam d - t); below in units of squares.
+        # point there is p = R^T (lam d - t). Below, x and y are in squares and
+        # shifted so that the square table's cell k is centred on k.
         scale = np.array([1 / board.square, 1 / board.square, 1.0])
-        d_dot_axes = (R * scale).T.astype(np.float32) @ self._rays_t
-        offset = _SquareTable.first_square(appearance.margin_squares)
+        np.matmul((R * scale).T.astype(np.float32), self._rays_t, out=self._axes)
+        x, y, lam = self._axes
+        shift = -_SquareTable.first_square(appearance.margin_squares) - 0.5  # nearest lookup rounds
         with np.errstate(divide="ignore", invalid="ignore"):
-            lam = np.float32(R[:, 2] @ t) / d_dot_axes[2]
-            hit = lam > 0
-            x_squares = lam * d_dot_axes[0] - np.float32(R[:, 0] @ t / board.square + offset)
-            y_squares = lam * d_dot_axes[1] - np.float32(R[:, 1] @ t / board.square + offset)
-        table = _SquareTable(board, appearance)
-        w, h = self.camera.size
-        s = self.supersample
-        # Nearest-neighbour lookup rounds: cell k covers [k - 0.5, k + 0.5).
-        map_x = np.where(hit, x_squares - np.float32(0.5), np.float32(_MISS)).reshape(h * s, w * s)
-        map_y = np.where(hit, y_squares - np.float32(0.5), np.float32(_MISS)).reshape(h * s, w * s)
-        levels = cv2.remap(table.levels, map_x, map_y, cv2.INTER_NEAREST,
-                           borderMode=cv2.BORDER_CONSTANT, borderValue=float(appearance.background))
-        levels *= self._lit
-        return cv2.resize(levels, (w, h), interpolation=cv2.INTER_AREA)  # the s x s box average
+            np.divide(np.float32(R[:, 2] @ t), lam, out=lam)
+            np.greater(lam, 0, out=self._hit)  # False for NaN rays too
+            miss = np.logical_not(self._hit, out=self._hit)
+            for coord, axis in ((x, R[:, 0]), (y, R[:, 1])):
+                coord *= lam
+                coord -= np.float32(axis @ t / board.square - shift)
+                np.copyto(coord, np.float32(_MISS), where=miss)
+        cv2.remap(_SquareTable(board, appearance).levels, x.reshape(self._fine_shape), y.reshape(self._fine_shape),
+                  cv2.INTER_NEAREST, dst=self._levels, borderMode=cv2.BORDER_CONSTANT,
+                  borderValue=float(appearance.background))
+        self._levels *= self._lit
+        return self._box_average(self._levels)
 
     def render(self, board: Checkerboard, T_cam_board: np.ndarray, rng: RandomLike = None,
                appearance: Optional[Appearance] = None) -> np.ndarray:
