@@ -195,6 +195,7 @@ void bind_model(nb::module_& m, int id) {
 }  // namespace
 
 void bind_calibration(nanobind::module_& m);
+void bind_geometry(nanobind::module_& m);
 
 NB_MODULE(_core, m) {
   m.doc() = "conica's C++ core: camera models (see conica.models for the Python API)";
@@ -228,4 +229,5 @@ NB_MODULE(_core, m) {
         },
         nb::arg("ucm_params"));
   bind_calibration(m);
+  bind_geometry(m);
 }

@@ -1,5 +1,5 @@
 """The subcommands of ``conica``; add a module here and one entry below."""
 
-from . import calibrate, demo, info, synth
+from . import calibrate, demo, info, synth, undistort
 
-COMMANDS = [info, calibrate, synth, demo]
+COMMANDS = [info, calibrate, undistort, synth, demo]

@@ -1,0 +1,387 @@
+"""Undistortion and rectification: from a camera to a virtual view.
+
+The paper's Fig. 8 and 9: an image of any calibrated camera re-rendered as a
+virtual camera with no distortion, possibly rotated toward a region at the
+border. Three virtual cameras (views):
+
+- :class:`PinholeView`: straight lines stay straight; field of view < 180 deg.
+- :class:`CylindricalView`: azimuth along u, pinhole along v; vertical lines
+  and the horizon stay straight, any horizontal field of view.
+- :class:`EquirectView`: longitude along u, latitude along v; keeps every
+  direction, so a field of view beyond 180 deg.
+
+A view's rotation is given as yaw, pitch, roll (degrees) and stored as
+``R_source_from_virtual = Ry(yaw) Rx(pitch) Rz(roll)``, which maps a ray of
+the view into the source camera's frame (x right, y down, z forward): a
+positive yaw looks right, a positive pitch looks up, a positive roll turns
+the scene counter-clockwise in the view. See docs/geometry.md.
+
+The maps are computed in C++ over the whole output image in one call
+(``conica/geometry/rectify.hpp``); pixels with no source (no valid
+projection, or outside the source image) are masked: map value -1 and
+``mask`` False, so that ``cv2.remap`` with ``BORDER_CONSTANT`` draws them
+black.
+
+Example
+-------
+>>> import numpy as np, conica
+>>> from conica.rectify import PinholeView, rectify_maps
+>>> cam = conica.EUCM(fu=380, fv=380, u0=639.5, v0=399.5, alpha=0.6, beta=1.0, size=(1280, 800))
+>>> view = PinholeView(size=(640, 480), fov_deg=90, yaw_deg=40)
+>>> map_x, map_y, mask = rectify_maps(cam, view)
+>>> map_x.shape, map_x.dtype.name, bool(mask.all())
+((480, 640), 'float32', True)
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _core
+from .models import CameraModel, MODELS
+
+__all__ = ["View", "PinholeView", "CylindricalView", "EquirectView", "DEFAULT_FOV_DEG", "UndistortResult", "make_view",
+           "rectify_maps", "rectify_image", "map_points", "undistort_files"]
+
+
+def _size(size: Sequence[int]) -> Tuple[int, int]:
+    dims = tuple(size)
+    if len(dims) != 2 or any(int(d) != d or d <= 0 for d in dims):
+        raise ValueError(f"size must be (width, height), two whole numbers > 0, got {size!r}")
+    return int(dims[0]), int(dims[1])
+
+
+class View:
+    """A virtual camera: its kind, intrinsics, size and rotation.
+
+    Construct one of :class:`PinholeView`, :class:`CylindricalView` or
+    :class:`EquirectView`. ``fx, fy`` are pixels per unit of the view's
+    coordinate (per radian on angular axes), ``(cx, cy)`` the pixel of the
+    view's axis (default: the image centre, ``((w - 1) / 2, (h - 1) / 2)``).
+    """
+
+    kind: str = ""
+
+    def __init__(self, size: Sequence[int], fx: float, fy: float, center: Optional[Sequence[float]],
+                 yaw_deg: float, pitch_deg: float, roll_deg: float) -> None:
+        self.size = _size(size)
+        if not (math.isfinite(fx) and math.isfinite(fy) and fx > 0 and fy > 0):
+            raise ValueError(f"{type(self).__name__}: focal lengths must be finite and > 0, got fx={fx}, fy={fy}")
+        w, h = self.size
+        cx, cy = ((w - 1) / 2.0, (h - 1) / 2.0) if center is None else (float(center[0]), float(center[1]))
+        self.fx, self.fy, self.cx, self.cy = float(fx), float(fy), cx, cy
+        self.yaw_deg, self.pitch_deg, self.roll_deg = float(yaw_deg), float(pitch_deg), float(roll_deg)
+        R = np.empty((3, 3))
+        _core.rotation_source_from_virtual(math.radians(yaw_deg), math.radians(pitch_deg), math.radians(roll_deg), R)
+        R.setflags(write=False)
+        self._R = R
+
+    @property
+    def R_source_from_virtual(self) -> np.ndarray:
+        """Maps a ray of the view into the source camera's frame (3 x 3)."""
+        return self._R
+
+    def _args(self):
+        return (self.kind, self.fx, self.fy, self.cx, self.cy, self.size[0], self.size[1])
+
+    def rays(self, uv: Any) -> Tuple[np.ndarray, np.ndarray]:
+        """Rays (view frame, not normalised) of view pixels ``uv`` ``(..., 2)``,
+        and where they exist (``(...)``)."""
+        pix = np.asarray(uv, dtype=np.float64)
+        if pix.ndim == 0 or pix.shape[-1] != 2:
+            raise ValueError(f"uv must have shape (..., 2), got {pix.shape}")
+        flat = np.ascontiguousarray(pix.reshape(-1, 2))
+        rays = np.empty((flat.shape[0], 3))
+        valid = np.empty(flat.shape[0], dtype=bool)
+        _core.view_rays(*self._args(), flat, rays, valid)
+        return rays.reshape(pix.shape[:-1] + (3,)), valid.reshape(pix.shape[:-1])
+
+    def project(self, rays: Any) -> Tuple[np.ndarray, np.ndarray]:
+        """View pixels of directions ``rays`` ``(..., 3)`` in the view's frame;
+        NaN and ``valid`` False where the view cannot show the direction."""
+        r = np.asarray(rays, dtype=np.float64)
+        if r.ndim == 0 or r.shape[-1] != 3:
+            raise ValueError(f"rays must have shape (..., 3), got {r.shape}")
+        flat = np.ascontiguousarray(r.reshape(-1, 3))
+        uv = np.empty((flat.shape[0], 2))
+        valid = np.empty(flat.shape[0], dtype=bool)
+        _core.view_project(*self._args(), flat, uv, valid)
+        return uv.reshape(r.shape[:-1] + (2,)), valid.reshape(r.shape[:-1])
+
+    def __repr__(self) -> str:
+        return (f"{type(self).__name__}(size={self.size}, fx={self.fx:.6g}, fy={self.fy:.6g}, "
+                f"center=({self.cx:.6g}, {self.cy:.6g}), yaw_deg={self.yaw_deg:g}, "
+                f"pitch_deg={self.pitch_deg:g}, roll_deg={self.roll_deg:g})")
+
+
+def _focal(kind: str, size: Tuple[int, int], fov_deg: Optional[float], focal: Optional[float],
+           from_fov) -> float:
+    if (fov_deg is None) == (focal is None):
+        raise ValueError(f"{kind}: give exactly one of fov_deg and focal")
+    if focal is not None:
+        return float(focal)
+    return from_fov(size[0], math.radians(float(fov_deg)))
+
+
+class PinholeView(View):
+    """A virtual pinhole camera without distortion.
+
+    Parameters
+    ----------
+    size : (width, height)
+    fov_deg : horizontal field of view in degrees, in (0, 180); or
+    focal : the focal length in pixels (fx = fy).
+    center : the principal point; default the image centre.
+    yaw_deg, pitch_deg, roll_deg : the rotation (see the module docstring).
+    """
+
+    kind = "pinhole"
+
+    def __init__(self, size: Sequence[int], *, fov_deg: Optional[float] = None, focal: Optional[float] = None,
+                 center: Optional[Sequence[float]] = None, yaw_deg: float = 0.0, pitch_deg: float = 0.0,
+                 roll_deg: float = 0.0) -> None:
+        dims = _size(size)
+        if fov_deg is not None and not 0 < fov_deg < 180:
+            raise ValueError(f"PinholeView: fov_deg must be in (0, 180), got {fov_deg} "
+                             "(use CylindricalView or EquirectView for wider views)")
+        f = _focal("PinholeView", dims, fov_deg, focal, lambda w, fov: (w / 2.0) / math.tan(fov / 2.0))
+        super().__init__(dims, f, f, center, yaw_deg, pitch_deg, roll_deg)
+
+    @property
+    def K(self) -> np.ndarray:
+        """The 3 x 3 camera matrix of the view."""
+        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
+
+    def as_camera(self) -> CameraModel:
+        """The view as a conica ``Pinhole`` camera with zero distortion (its
+        rotation is not part of a camera: keep ``R_source_from_virtual``)."""
+        cls = MODELS["pinhole"]
+        params = np.zeros(len(cls.param_names))
+        params[:4] = (self.fx, self.fy, self.cx, self.cy)
+        return cls.from_params(params, size=self.size)
+
+
+class CylindricalView(View):
+    """A virtual cylindrical camera: u is the azimuth about the view's y
+    axis, v the height on a unit cylinder.
+
+    ``fov_deg`` is the horizontal field of view (any value > 0, up to 360 and
+    beyond, which repeats), or give ``focal`` (pixels per radian of azimuth);
+    fy = fx, so pixels are square at the horizon.
+    """
+
+    kind = "cylindrical"
+
+    def __init__(self, size: Sequence[int], *, fov_deg: Optional[float] = None, focal: Optional[float] = None,
+                 center: Optional[Sequence[float]] = None, yaw_deg: float = 0.0, pitch_deg: float = 0.0,
+                 roll_deg: float = 0.0) -> None:
+        dims = _size(size)
+        f = _focal("CylindricalView", dims, fov_deg, focal, lambda w, fov: w / fov)
+        super().__init__(dims, f, f, center, yaw_deg, pitch_deg, roll_deg)
+
+
+class EquirectView(View):
+    """A virtual equirectangular camera: u is longitude (azimuth about y), v
+    latitude (positive below the horizon, as y points down), both linear.
+
+    ``fov_deg`` is the horizontal field of view, or give ``focal`` (pixels
+    per radian); fy = fx. Rows beyond the poles are masked.
+    """
+
+    kind = "equirect"
+
+    def __init__(self, size: Sequence[int], *, fov_deg: Optional[float] = None, focal: Optional[float] = None,
+                 center: Optional[Sequence[float]] = None, yaw_deg: float = 0.0, pitch_deg: float = 0.0,
+                 roll_deg: float = 0.0) -> None:
+        dims = _size(size)
+        f = _focal("EquirectView", dims, fov_deg, focal, lambda w, fov: w / fov)
+        super().__init__(dims, f, f, center, yaw_deg, pitch_deg, roll_deg)
+
+
+def _require_view(view: Any) -> View:
+    if not isinstance(view, View):
+        raise TypeError(f"view must be a PinholeView, CylindricalView or EquirectView, got {type(view).__name__}")
+    return view
+
+
+def rectify_maps(camera: CameraModel, view: View,
+                 num_threads: Optional[int] = None) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Maps from ``camera``'s image to ``view``, for ``cv2.remap``.
+
+    Returns ``(map_x, map_y, mask)``, each of shape ``(height, width)`` of the
+    view: float32 source pixel coordinates, -1 where masked, and a boolean
+    mask, True where the view pixel has a source pixel (a valid projection
+    inside ``[0, w - 1] x [0, h - 1]`` of the camera's image, where bilinear
+    interpolation reads only image pixels). ``num_threads`` defaults to the
+    number of cores.
+    """
+    if not isinstance(camera, CameraModel):
+        raise TypeError(f"camera must be a conica camera, got {type(camera).__name__}")
+    if camera.size is None:
+        raise ValueError("rectify_maps needs a camera with a size (construct it with size=(width, height))")
+    _require_view(view)
+    threads = (os.cpu_count() or 1) if num_threads is None else int(num_threads)
+    if threads < 1:
+        raise ValueError(f"num_threads must be >= 1, got {num_threads}")
+    w, h = view.size
+    map_x = np.empty((h, w), dtype=np.float32)
+    map_y = np.empty((h, w), dtype=np.float32)
+    mask = np.empty((h, w), dtype=np.uint8)
+    _core.rectify_maps(camera._impl, camera.size[0], camera.size[1], *view._args(),
+                       np.ascontiguousarray(view.R_source_from_virtual), map_x, map_y, mask, threads)
+    return map_x, map_y, mask.view(bool)
+
+
+def rectify_image(image: np.ndarray, camera: CameraModel, view: View, interpolation: Optional[int] = None,
+                  maps: Optional[Tuple[np.ndarray, np.ndarray]] = None) -> np.ndarray:
+    """``image`` (taken by ``camera``) re-rendered as ``view``, masked pixels
+    black. ``interpolation`` is a cv2 flag (default ``cv2.INTER_LINEAR``);
+    pass ``maps=(map_x, map_y)`` from :func:`rectify_maps` to reuse them over
+    many images."""
+    import cv2
+
+    image = np.asarray(image)
+    if image.ndim not in (2, 3):
+        raise ValueError(f"image must have shape (height, width) or (height, width, channels), got {image.shape}")
+    if camera.size is None:
+        raise ValueError("rectify_image needs a camera with a size (construct it with size=(width, height))")
+    if (image.shape[1], image.shape[0]) != tuple(camera.size):
+        raise ValueError(f"image is {image.shape[1]}x{image.shape[0]} but the camera's size is "
+                         f"{camera.size[0]}x{camera.size[1]}")
+    if maps is None:
+        map_x, map_y, _ = rectify_maps(camera, view)
+    else:
+        map_x, map_y = maps
+        if map_x.shape != (view.size[1], view.size[0]) or map_y.shape != map_x.shape:
+            raise ValueError(f"maps have shape {map_x.shape}, {map_y.shape}; the view needs {(view.size[1], view.size[0])}")
+    flag = cv2.INTER_LINEAR if interpolation is None else interpolation
+    return cv2.remap(image, map_x, map_y, flag, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
+
+
+def map_points(src_camera: CameraModel, uv: Any, dst: Union[View, CameraModel],
+               R_dst_from_src: Optional[np.ndarray] = None) -> Tuple[np.ndarray, np.ndarray]:
+    """Pixels ``uv`` ``(..., 2)`` of ``src_camera`` moved to ``dst``: a view
+    (e.g. undistorted detected features, in the view's pixels) or another
+    camera, optionally rotated by ``R_dst_from_src`` (only for a camera: a
+    view carries its own rotation).
+
+    Returns ``(uv_dst, valid)``; NaN and False where the source pixel has no
+    ray or the ray does not project into ``dst``. Validity is geometric: a
+    valid pixel may lie outside ``dst``'s image.
+    """
+    rays, valid = src_camera.unproject(uv)
+    if isinstance(dst, View):
+        if R_dst_from_src is not None:
+            raise ValueError("map_points: a view has its own rotation; do not pass R_dst_from_src with a view")
+        out, ok = dst.project(rays @ dst.R_source_from_virtual)  # R^T ray for each row
+    elif isinstance(dst, CameraModel):
+        if R_dst_from_src is not None:
+            R = np.asarray(R_dst_from_src, dtype=np.float64)
+            if R.shape != (3, 3):
+                raise ValueError(f"R_dst_from_src must have shape (3, 3), got {R.shape}")
+            rays = rays @ R.T
+        out, ok = dst.project(rays)
+    else:
+        raise TypeError(f"dst must be a view or a conica camera, got {type(dst).__name__}")
+    valid = valid & ok
+    out[~valid] = np.nan
+    return out, valid
+
+
+_VIEWS = {cls.kind: cls for cls in (PinholeView, CylindricalView, EquirectView)}
+#: Horizontal field of view (degrees) of a view when neither fov nor focal is given.
+DEFAULT_FOV_DEG = {"pinhole": 90.0, "cylindrical": 180.0, "equirect": 180.0}
+
+
+def make_view(kind: str, size: Sequence[int], fov_deg: Optional[float] = None, focal: Optional[float] = None,
+              yaw_deg: float = 0.0, pitch_deg: float = 0.0, roll_deg: float = 0.0) -> View:
+    """The view of kind ``"pinhole"``, ``"cylindrical"`` or ``"equirect"``;
+    without ``fov_deg`` and ``focal``, the kind's ``DEFAULT_FOV_DEG``."""
+    if kind not in _VIEWS:
+        raise ValueError(f"unknown view '{kind}' (known: {', '.join(_VIEWS)})")
+    if fov_deg is None and focal is None:
+        fov_deg = DEFAULT_FOV_DEG[kind]
+    return _VIEWS[kind](size, fov_deg=fov_deg, focal=focal, yaw_deg=yaw_deg, pitch_deg=pitch_deg, roll_deg=roll_deg)
+
+
+def _write_bytes_atomic(path: Path, data: bytes) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+@dataclass
+class UndistortResult:
+    written: List[Path]  #: the output images, in input order
+    skipped: List[Tuple[Path, str]]  #: inputs not done, with the reason
+
+
+def undistort_files(camera: CameraModel, images: Sequence[Union[str, os.PathLike]], view: View,
+                    out_dir: Union[str, os.PathLike], force: bool = False) -> UndistortResult:
+    """Re-renders image files of ``camera`` as ``view`` into ``out_dir``, as
+    PNG files named after the inputs (``left/0001.jpg`` -> ``0001.png``).
+
+    Checks every output name before writing any: two inputs with one name,
+    or (without ``force``) an existing output, raise ValueError and nothing is
+    written. Unreadable images and images of another size than the camera's
+    are skipped with the reason. Each file is written atomically; a folder
+    created for a run that wrote nothing is removed again.
+    """
+    import cv2
+
+    paths = [Path(p) for p in images]
+    out = Path(out_dir)
+    targets = [out / (p.stem + ".png") for p in paths]
+    seen: dict = {}
+    for p, target in zip(paths, targets):
+        if target in seen:
+            raise ValueError(f"{seen[target]} and {p} would both be written to {target}")
+        seen[target] = p
+    if not force:
+        existing = [str(t) for t in targets if t.exists()]
+        if existing:
+            what = f"{existing[0]} and {len(existing) - 1} more outputs already exist" if len(existing) > 1 \
+                else f"{existing[0]} already exists"
+            raise ValueError(f"{what}; pass force=True (--force) to overwrite")
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"{out} exists and is not a folder")
+    created = not out.exists()
+    out.mkdir(parents=True, exist_ok=True)
+    maps = rectify_maps(camera, view)[:2]
+    result = UndistortResult([], [])
+    for p, target in zip(paths, targets):
+        if not p.is_file():
+            result.skipped.append((p, "no such file"))
+            continue
+        image = cv2.imread(str(p), cv2.IMREAD_UNCHANGED)
+        if image is None:
+            result.skipped.append((p, "cannot read the image (missing, or not an image format OpenCV reads)"))
+            continue
+        if (image.shape[1], image.shape[0]) != tuple(camera.size):
+            result.skipped.append((p, f"the image is {image.shape[1]}x{image.shape[0]}, the camera's size is "
+                                      f"{camera.size[0]}x{camera.size[1]}"))
+            continue
+        ok, encoded = cv2.imencode(".png", rectify_image(image, camera, view, maps=maps))
+        if not ok:
+            result.skipped.append((p, "OpenCV could not encode the result as PNG"))
+            continue
+        _write_bytes_atomic(target, encoded.tobytes())
+        result.written.append(target)
+    if created and not result.written:
+        out.rmdir()  # leave no trace of a run that did nothing
+    return result
