@@ -5,8 +5,8 @@ whose pixels fall inside the image are projected, and their pixels
 unprojected, by conica and by a peer: pycolmap's EUCM (``img_from_cam``,
 ``cam_from_img``), OpenCV's ``omnidir`` (UCM, UCM-D), ``fisheye`` (KB4) and
 ``projectPoints`` / ``undistortPoints`` (pinhole). All calls run in the same
-process on the same arrays, one thread each; a call's time is the median of
-several repeats after one warm-up. The outputs are compared, so that a row
+process on the same arrays, one thread each; a call's time is the median CPU
+time of several repeats after one warm-up. The outputs are compared, so that a row
 only counts if both sides computed the same thing.
 
 Run it alone to print the table; run_models.py writes it to docs/benchmarks.md.
@@ -117,12 +117,15 @@ def make_workload(cam: conica.CameraModel, n: int, rng: np.random.Generator) -> 
 
 
 def time_ns_per_point(call: Callable[[], object], n: int, repeats: int) -> float:
+    """Median CPU time of the process per point, in ns: like Google Benchmark's
+    CPU time, it leaves out the time other processes on a shared machine take.
+    Every call timed here runs on this one thread."""
     call()  # warm-up: first-touch of caches and lazily bound code
     times = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.process_time()
         call()
-        times.append(time.perf_counter() - start)
+        times.append(time.process_time() - start)
     return statistics.median(times) * 1e9 / n
 
 

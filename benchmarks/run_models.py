@@ -125,7 +125,8 @@ def python_tables(rows: List[peers.Row], portable: CppRun, n_points: int) -> Lis
         f"`benchmarks/bench_models_python.py`: {n_points:,} points per camera (the cameras above, except "
         "`ds`: neither pycolmap nor OpenCV has Double Sphere), in front of the camera within "
         f"{peers.np.degrees(peers.MAX_RAY_ANGLE_RAD):.0f}° of the axis and with pixels inside the image; "
-        f"ns per point, median of {peers.REPEATS} calls after a warm-up, all in one process, one thread. "
+        f"CPU time in ns per point, median of {peers.REPEATS} calls after a warm-up, all in one process, "
+        "one thread. "
         "conica's times are the public API (`cam.project`, `cam.unproject`), output allocation included.",
         "",
         f"- Python {v['python']}, numpy {v['numpy']}, OpenCV {v['opencv']} (opencv-contrib-python-headless), "
