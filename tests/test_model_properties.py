@@ -95,14 +95,12 @@ def test_every_projected_ray_unprojects(sample):
 def test_project_then_unproject_returns_the_ray(sample):
     cam = sample.camera()
     rays = interior_directions(cam, N_DIRECTIONS, FOLD_MARGIN)
-    uv, valid = cam.project(rays)
-    back, ok = cam.unproject(uv)
-    assert valid.all()
-    both = ok  # a pixel that does not unproject is test_every_projected_ray_unprojects's failure
-    err = np.linalg.norm(back[both] - rays[both], axis=1)
+    uv, _ = cam.project(rays)
+    back, ok = cam.unproject(uv)  # where not ok: test_every_projected_ray_unprojects's failure
+    err = np.linalg.norm(back[ok] - rays[ok], axis=1)
     worst = int(np.argmax(err))
-    assert err.max() <= RAY_TOL, f"ray {rays[both][worst]} came back as {back[both][worst]}"
-    assert (_past_90(rays[both]) > 0) == sample.past_90
+    assert err.max() <= RAY_TOL, f"ray {rays[ok][worst]} came back as {back[ok][worst]}"
+    assert (_past_90(rays[ok]) > 0) == sample.past_90
 
 
 def test_projection_depends_on_the_direction_only(sample):
@@ -211,39 +209,70 @@ def _interior_jacobian_points(cam: conica.CameraModel) -> np.ndarray:
     return rays * scale[:, None]
 
 
+def _projection_noise(uv: np.ndarray) -> np.ndarray:
+    """Rounding noise of the pixels, per point, (n, 1, 1)."""
+    return (ROUNDING_ULPS * EPS * np.abs(uv).max(axis=1))[:, None, None]
+
+
+def _check_d_uv_d_X(cam, X, uv, analytic):
+    h = REL_STEP_X * np.linalg.norm(X, axis=1)[:, None, None]
+    fd.assert_matches(analytic, fd.d_uv_d_X(cam, X, REL_STEP_X), JACOBIAN_RTOL, _projection_noise(uv) / h,
+                      "d_uv_d_X")
+
+
+def _check_d_uv_d_params(cam, X, uv, analytic):
+    numeric, h = fd.d_uv_d_params(cam, X, REL_STEP_PARAMS)
+    fd.assert_matches(analytic, numeric, JACOBIAN_RTOL, _projection_noise(uv) / h[:, None, :], "d_uv_d_params")
+
+
+def _check_d_ray_d_uv(cam, uv, analytic):
+    # Ray noise: rounding, plus what an iterative inverse leaves (1e-10 px / f).
+    noise = (ROUNDING_ULPS * EPS + ITERATIVE_TOL_PX / min(cam.params[0], cam.params[1])) / STEP_PX
+    fd.assert_matches(analytic, fd.d_ray_d_uv(cam, uv, STEP_PX), JACOBIAN_RTOL, np.full((len(uv), 1, 1), noise),
+                      "d_ray_d_uv")
+
+
 def test_d_uv_d_X_matches_central_differences(sample):
     cam = sample.camera()
     X = _interior_jacobian_points(cam)
-    uv, valid, analytic, _ = cam.project(X, jacobians=True)
+    uv, valid, d_uv_d_X, _ = cam.project(X, jacobians=True)
     assert valid.all()
-    numeric = fd.d_uv_d_X(cam, X, REL_STEP_X)
-    h = REL_STEP_X * np.linalg.norm(X, axis=1)
-    noise = ROUNDING_ULPS * EPS * np.abs(uv).max(axis=1) / h
-    fd.assert_matches(analytic, numeric, JACOBIAN_RTOL, noise[:, None, None], "d_uv_d_X")
+    _check_d_uv_d_X(cam, X, uv, d_uv_d_X)
 
 
 def test_d_uv_d_params_matches_differences(sample):
     cam = sample.camera()
     X = _interior_jacobian_points(cam)
-    uv, valid, _, analytic = cam.project(X, jacobians=True)
+    uv, valid, _, d_uv_d_params = cam.project(X, jacobians=True)
     assert valid.all()
-    numeric, h = fd.d_uv_d_params(cam, X, REL_STEP_PARAMS)
-    noise = ROUNDING_ULPS * EPS * np.abs(uv).max(axis=1)[:, None, None] / h[:, None, :]
-    fd.assert_matches(analytic, numeric, JACOBIAN_RTOL, noise, "d_uv_d_params")
+    _check_d_uv_d_params(cam, X, uv, d_uv_d_params)
 
 
 def test_d_ray_d_uv_matches_central_differences(sample):
     cam = sample.camera()
     # Pixels of rays well inside the domain: d_ray_d_uv grows without bound
     # at the image-circle edge (the sqrt of eq. 37-38 for EUCM).
-    uv, valid = cam.project(interior_directions(cam, 3000, 50 * FOLD_MARGIN))
-    rays, ok, analytic = cam.unproject(uv[valid], jacobians=True)
+    uv, _ = cam.project(interior_directions(cam, 3000, 50 * FOLD_MARGIN))
+    _, ok, d_ray_d_uv = cam.unproject(uv, jacobians=True)
     assert ok.mean() > 0.9  # the rest is test_every_projected_ray_unprojects's failure
-    rays, analytic = rays[ok], analytic[ok]
-    numeric = fd.d_ray_d_uv(cam, uv[valid][ok], STEP_PX)
-    focal = min(cam.params[0], cam.params[1])
-    noise = np.full((len(rays), 1, 1), (ROUNDING_ULPS * EPS + ITERATIVE_TOL_PX / focal) / STEP_PX)
-    fd.assert_matches(analytic, numeric, JACOBIAN_RTOL, noise, "d_ray_d_uv")
+    _check_d_ray_d_uv(cam, uv[ok], d_ray_d_uv[ok])
+
+
+# On the optical axis (r = 0), next to it, and on either side of r / z = 0.01,
+# where KannalaBrandt4 switches from closed forms to Taylor series.
+NEAR_AXIS = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 0.1], [1e-9, 0.0, 1.0], [1e-5, -2e-5, 1.0],
+                      [0.01 * (1 - 1e-9), 0.0, 1.0], [0.01 * (1 + 1e-9), 0.0, 1.0], [0.0, -0.01, 1.0]])
+
+
+def test_jacobians_on_and_near_the_optical_axis(sample):
+    cam = sample.camera()
+    uv, valid, d_uv_d_X, d_uv_d_params = cam.project(NEAR_AXIS, jacobians=True)
+    assert valid.all()
+    _check_d_uv_d_X(cam, NEAR_AXIS, uv, d_uv_d_X)
+    _check_d_uv_d_params(cam, NEAR_AXIS, uv, d_uv_d_params)
+    _, ok, d_ray_d_uv = cam.unproject(uv, jacobians=True)
+    assert ok.all()
+    _check_d_ray_d_uv(cam, uv, d_ray_d_uv)
 
 
 def test_jacobians_do_not_change_the_results(sample):
