@@ -56,22 +56,27 @@ Reproduce them all with
 which builds the Google Benchmark programs in `build/bench` (Release) and runs
 `benchmarks/run_all.py`; `python benchmarks/run_all.py BUILD_DIR --only
 "TITLE"` re-measures one section and leaves the others as they are. Timings
-on a shared or virtual machine vary by some per cent from run to run.
+on a shared or virtual machine vary from run to run, by tens of per cent when
+it is busy; each section records the load average when it started.
 """
 
 
 def machine() -> str:
     """CPU model, cores, memory and OS, in one line."""
-    cpu = platform.processor() or platform.machine()
-    flags = ""
     try:
         cpuinfo = Path("/proc/cpuinfo").read_text()
-        found = re.search(r"^model name\s*:\s*(.+)$", cpuinfo, re.M)
-        cpu = found.group(1).strip() if found else cpu
-        flags_line = re.search(r"^flags\s*:\s*(.+)$", cpuinfo, re.M)
-        flags = flags_line.group(1).split() if flags_line else []
     except OSError:
-        pass
+        cpuinfo = ""
+
+    def field(name: str) -> str:
+        found = re.search(rf"^{name}\s*:\s*(.+)$", cpuinfo, re.M)
+        return found.group(1).strip() if found else ""
+
+    flags = field("flags").split()
+    cpu = platform.processor() or platform.machine()
+    if field("model name"):
+        widest_simd = next((s.upper() for s in ("avx512f", "avx2", "sse4_2") if s in flags), "no SSE4.2")
+        cpu = f"{field('model name')} (family {field('cpu family')}, model {field('model')}, {widest_simd})"
     parts = [cpu, f"{os.cpu_count()} logical cores"]
     if "hypervisor" in flags:
         parts.append("virtual machine")
