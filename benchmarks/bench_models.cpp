@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <cstdio>
 #include <memory>
 #include <random>
 #include <stdexcept>
@@ -134,7 +135,8 @@ std::shared_ptr<const Fixture<Camera>> make_fixture() {
 }
 
 /// items_per_second, and ns_per_point = CPU time / (iterations x kBatchSize)
-/// in ns: the rate of kBatchSize * 1e-9 "items" per iteration, inverted.
+/// in ns: the rate of kBatchSize * 1e-9 "items" per iteration, inverted. (The
+/// console prints every inverted counter with an "s" suffix; the value is ns.)
 void report_per_point(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * kBatchSize);
   state.counters["ns_per_point"] = benchmark::Counter(
@@ -225,9 +227,14 @@ const char* compiler() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  conica::Models::for_each([](auto entry) {
-    register_model<typename decltype(entry)::template Model<double>>();
-  });
+  try {
+    conica::Models::for_each([](auto entry) {
+      register_model<typename decltype(entry)::template Model<double>>();
+    });
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_models: %s\n", e.what());
+    return 1;
+  }
   benchmark::AddCustomContext("conica_compiler", compiler());
   benchmark::AddCustomContext("conica_build_type", CONICA_BENCH_BUILD_TYPE);
   benchmark::AddCustomContext("conica_cxx_flags", CONICA_BENCH_CXX_FLAGS);
