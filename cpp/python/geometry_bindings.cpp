@@ -44,6 +44,13 @@ void require_shape(const char* what, size_t rows, size_t cols, size_t want_rows,
   }
 }
 
+void require_rows(const char* what, size_t rows, size_t want_rows) {
+  if (rows != want_rows) {
+    throw nb::value_error(
+        (std::string(what) + " has " + std::to_string(rows) + " rows, expected " + std::to_string(want_rows)).c_str());
+  }
+}
+
 template <typename Camera>
 void bind_rectify_maps(nb::module_& m) {
   m.def(
@@ -91,8 +98,8 @@ void bind_geometry(nb::module_& m) {
       [](const std::string& view_name, double fx, double fy, double cx, double cy, int width, int height,
          Pixels uv, Out3 rays, OutValid valid) {
         const size_t n = uv.shape(0);
-        require_shape("rays", rays.shape(0), 3, n, 3);
-        require_shape("valid", valid.shape(0), 1, n, 1);
+        require_rows("rays", rays.shape(0), n);
+        require_rows("valid", valid.shape(0), n);
         const double* up = uv.data();
         double* rp = rays.data();
         bool* vp = valid.data();
@@ -112,8 +119,8 @@ void bind_geometry(nb::module_& m) {
       [](const std::string& view_name, double fx, double fy, double cx, double cy, int width, int height,
          Points3 rays, Out2 uv, OutValid valid) {
         const size_t n = rays.shape(0);
-        require_shape("uv", uv.shape(0), 2, n, 2);
-        require_shape("valid", valid.shape(0), 1, n, 1);
+        require_rows("uv", uv.shape(0), n);
+        require_rows("valid", valid.shape(0), n);
         const double* rp = rays.data();
         double* up = uv.data();
         bool* vp = valid.data();

@@ -202,3 +202,11 @@ def test_lift_pairs_keeps_pairs_valid_in_both():
     ra, rb, valid = geometry.lift_pairs(cam, uv, cam, uv[::-1])
     np.testing.assert_array_equal(valid, [True, False, True])
     assert len(ra) == valid.sum() == len(rb)
+
+
+def test_three_collinear_in_one_view_only():
+    # No plane maps four points in general position onto three collinear ones: H would be singular.
+    a = np.array([[-1.0, -1.0, 3.0], [1.0, -1.0, 3.0], [1.0, 1.0, 3.0], [-1.0, 1.0, 3.0]])
+    b = np.array([[-1.0, 0.0, 3.0], [0.0, 0.0, 3.0], [1.0, 0.0, 3.0], [0.0, 1.0, 3.0]])
+    with pytest.raises(ValueError, match="singular homography"):
+        geometry.estimate_homography(a, b)

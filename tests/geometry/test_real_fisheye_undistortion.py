@@ -8,7 +8,7 @@ straight: RMS distance to its best-fit line below 0.3 px in the virtual
 camera, whose focal length equals the source's (558 px), so the pixels are
 comparable.
 
-Images: boards 14-25 deg from the axis, away from the camera (025, 028, 029,
+Images: smaller boards 8-25 deg from the axis (025, 028, 029,
 030) for the central view; the two boards nearest the border (022 and 023,
 centres 46-47 deg from the axis, corners within 125 px of the right edge)
 for views rotated toward them. The close-up boards of images 000-024 have

@@ -80,6 +80,20 @@ def test_maps_match_opencv_fisheye_undistort_rectify_map():
     np.testing.assert_allclose(map_y[mask], cv_y[mask], atol=1e-3)
 
 
+def test_map_points_matches_opencv_fisheye_undistort_points():
+    # Independent golden: OpenCV's KB4 point undistortion to the normalised plane, scaled by the view's K.
+    camera = CAMERAS["kb4"]
+    view = PinholeView(size=(1280, 800), focal=558.0)
+    rng = np.random.default_rng(3)
+    uv = np.stack([rng.uniform(100, 1180, 200), rng.uniform(80, 720, 200)], axis=1)
+    fu, fv, u0, v0, *D = camera.params
+    K = np.array([[fu, 0, u0], [0, fv, v0], [0, 0, 1]])
+    m = cv2.fisheye.undistortPoints(uv.reshape(-1, 1, 2), K, np.array(D)).reshape(-1, 2)
+    got, ok = map_points(camera, uv, view)
+    assert ok.all()
+    np.testing.assert_allclose(got, m * view.fx + [view.cx, view.cy], atol=1e-6)
+
+
 def test_threads_do_not_change_the_maps():
     view = EquirectView(size=(301, 157), fov_deg=250)
     one = rectify_maps(CAMERAS["eucm"], view, num_threads=1)
@@ -157,6 +171,17 @@ def test_projected_straight_lines_are_straight_in_a_pinhole_view(model):
         assert ok.all()
         assert _distance_to_best_line(straight).max() < 1e-6
     assert curved > 1.0  # they were not straight in the distorted image
+
+
+def test_map_points_inverts_the_maps_of_a_rotated_view():
+    # A view pixel's source pixel (from the maps) maps back to that view pixel.
+    camera = CAMERAS["eucm"]
+    view = PinholeView(size=(160, 120), fov_deg=90, yaw_deg=60, pitch_deg=-20, roll_deg=15)
+    map_x, map_y, mask = rectify_maps(camera, view)
+    v, u = np.nonzero(mask)
+    back, ok = map_points(camera, np.stack([map_x[v, u], map_y[v, u]], axis=1).astype(np.float64), view)
+    assert ok.all() and len(u) > 1000
+    np.testing.assert_allclose(back, np.stack([u, v], axis=1), atol=0.01)  # float32 maps: ~1e-4 px at the source
 
 
 def test_map_points_to_another_camera_with_a_rotation():

@@ -65,9 +65,12 @@ def _dlt(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         raise ValueError("the correspondences do not determine a homography "
                          "(fewer than four distinct points, or three of four collinear)")
     H = np.linalg.solve(Tb, Vt[-1].reshape(3, 3)) @ Ta
+    s = np.linalg.svd(H, compute_uv=False)
+    if not s[2] > _RANK_RATIO * s[0]:
+        raise ValueError("the correspondences give a singular homography (three points collinear in one view only)")
     if np.sum(np.sign(np.einsum("ij,nj,ni->n", H, a, b))) < 0:  # eq. 47 with lambda > 0
         H = -H
-    return H / np.linalg.svd(H, compute_uv=False)[1]
+    return H / s[1]
 
 
 def homography_errors(H_b_a: Any, rays_a: Any, rays_b: Any) -> np.ndarray:
