@@ -6,6 +6,8 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <memory>
@@ -137,10 +139,19 @@ nb::dict solve_calibration(const std::string& model, const Array<double>& params
 }  // namespace
 
 void bind_calibration(nb::module_& m) {
+  // Ceres logs a warning through glog for every rejected step (an invalid
+  // projection, by design) and for a rank-deficient covariance; the result
+  // dict reports both, and Python users cannot configure glog: keep errors only.
+  FLAGS_minloglevel = google::GLOG_ERROR;
   m.def("solve_calibration", &solve_calibration, nb::arg("model"), nb::arg("params"), nb::arg("fixed"),
         nb::arg("board_points"), nb::arg("frame_index"), nb::arg("point_index"), nb::arg("uv"), nb::arg("poses"),
         nb::arg("loss") = "huber", nb::arg("loss_scale_px") = 1.0, nb::arg("max_iterations") = 100,
         nb::arg("fix_poses") = false, nb::arg("compute_covariance") = true, nb::arg("threads") = 2,
-        "Solves eq. 52 (intrinsics and board poses T_cam_board, qw qx qy qz tx ty tz) with Ceres; "
-        "returns a dict (see conica/calib/solve.hpp). Raises ValueError for bad input.");
+        "Solves the paper's eq. 52 with Ceres: the intrinsics `params` (the model's order) and the\n"
+        "board poses `poses` (F, 7) = T_cam_board as qw qx qy qz tx ty tz, from corners `uv` (M, 2)\n"
+        "of board points board_points[point_index] seen in frames frame_index (int32, (M,)).\n"
+        "Returns a dict: params (N,), poses (F, 7), residuals (M, 2) = projected - observed (NaN\n"
+        "where invalid), valid (M,), initial_cost, final_cost (1/2 sum rho), iterations, converged,\n"
+        "message (Ceres'), solve_s (ceres::Solve only), covariance ((N, N), zero rows/columns for\n"
+        "fixed params, or None) and covariance_message. Raises ValueError for bad input.");
 }
