@@ -7,9 +7,10 @@
 // with T_j = T_cam_board of frame j, alpha the intrinsics of the camera model
 // f and rho the robust loss (identity for Loss::kNone).
 //
-// One camera and one target are solved today; the keys already carry a
-// camera index so that rigs (one T_cam_rig per camera) fit without changing
-// the observation layout.
+// One camera is solved today; the keys already carry a camera index so that
+// rigs (one T_cam_rig per camera) fit without changing the observation
+// layout. Several boards with known relative poses are one Target whose ids
+// run over all of them.
 #pragma once
 
 #include <Eigen/Core>
