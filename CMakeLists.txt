@@ -35,9 +35,12 @@ option(CONICA_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 if(SKBUILD)
   find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
   find_package(nanobind CONFIG REQUIRED)
-  nanobind_add_module(_core NB_STATIC cpp/python/module.cpp cpp/python/calib_bindings.cpp
+  # NOMINSIZE: nanobind defaults to -Os, which turns sqrt into a libm call and
+  # halves batch throughput (measured: EUCM unproject 48 -> 12 ns/point).
+  nanobind_add_module(_core NB_STATIC NOMINSIZE cpp/python/module.cpp cpp/python/calib_bindings.cpp
     cpp/python/geometry_bindings.cpp)
-  target_link_libraries(_core PRIVATE conica conica_calib)
+  find_package(Threads REQUIRED)
+  target_link_libraries(_core PRIVATE conica conica_calib Threads::Threads)
   install(TARGETS _core LIBRARY DESTINATION conica)
 endif()
 

@@ -8,7 +8,9 @@
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
+#include <algorithm>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -33,6 +35,27 @@ using Out32 = nb::ndarray<double, nb::shape<-1, 3, 2>, nb::c_contig, nb::device:
 using Out2N = nb::ndarray<double, nb::shape<-1, 2, -1>, nb::c_contig, nb::device::cpu>;
 using OutMask = nb::ndarray<bool, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
 using ParamVector = nb::ndarray<const double, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
+
+/// Runs body(begin, end) over [0, n), split across the machine's cores when
+/// the batch is large enough to pay for starting threads (the models are
+/// immutable, so their const methods are safe to share).
+template <typename Body>
+void parallel_rows(size_t n, Body&& body) {
+  constexpr size_t kRowsPerThreadMin = size_t(1) << 15;
+  const size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  const size_t threads = std::min(cores, n / kRowsPerThreadMin);
+  if (threads <= 1) {
+    body(size_t(0), n);
+    return;
+  }
+  std::vector<std::thread> pool;
+  const size_t chunk = (n + threads - 1) / threads;
+  for (size_t t = 1; t < threads; ++t) {
+    pool.emplace_back([&, t] { body(t * chunk, std::min(n, (t + 1) * chunk)); });
+  }
+  body(size_t(0), chunk);
+  for (auto& th : pool) th.join();
+}
 
 void require_rows(size_t expected, size_t got, const char* what) {
   if (expected != got) {
@@ -112,12 +135,14 @@ void bind_model(nb::module_& m, int id) {
         double* up = uv.data();
         bool* vp = valid.data();
         nb::gil_scoped_release release;
-        for (size_t i = 0; i < n; ++i) {
-          Vec2<double> q;
-          vp[i] = c.project(Eigen::Map<const Vec3<double>>(xp + 3 * i), q);
-          up[2 * i] = q[0];
-          up[2 * i + 1] = q[1];
-        }
+        parallel_rows(n, [&](size_t begin, size_t end) {
+          for (size_t i = begin; i < end; ++i) {
+            Vec2<double> q;
+            vp[i] = c.project(Eigen::Map<const Vec3<double>>(xp + 3 * i), q);
+            up[2 * i] = q[0];
+            up[2 * i + 1] = q[1];
+          }
+        });
       },
       nb::arg("X"), nb::arg("uv"), nb::arg("valid"));
 
@@ -134,20 +159,22 @@ void bind_model(nb::module_& m, int id) {
         double *up = uv.data(), *jx = d_uv_d_X.data(), *jp = d_uv_d_params.data();
         bool* vp = valid.data();
         nb::gil_scoped_release release;
-        Mat23<double> dX;
-        Mat2N<double, N> dP;
-        for (size_t i = 0; i < n; ++i) {
-          Vec2<double> q;
-          vp[i] = c.project(Eigen::Map<const Vec3<double>>(xp + 3 * i), q, &dX, &dP);
-          if (!vp[i]) {
-            dX.setConstant(q[0]);  // NaN, as the pixel
-            dP.setConstant(q[0]);
+        parallel_rows(n, [&](size_t begin, size_t end) {
+          Mat23<double> dX;
+          Mat2N<double, N> dP;
+          for (size_t i = begin; i < end; ++i) {
+            Vec2<double> q;
+            vp[i] = c.project(Eigen::Map<const Vec3<double>>(xp + 3 * i), q, &dX, &dP);
+            if (!vp[i]) {
+              dX.setConstant(q[0]);  // NaN, as the pixel
+              dP.setConstant(q[0]);
+            }
+            up[2 * i] = q[0];
+            up[2 * i + 1] = q[1];
+            Eigen::Map<Mat23<double>>(jx + 6 * i) = dX;
+            Eigen::Map<Mat2N<double, N>>(jp + 2 * N * i) = dP;
           }
-          up[2 * i] = q[0];
-          up[2 * i + 1] = q[1];
-          Eigen::Map<Mat23<double>>(jx + 6 * i) = dX;
-          Eigen::Map<Mat2N<double, N>>(jp + 2 * N * i) = dP;
-        }
+        });
       },
       nb::arg("X"), nb::arg("uv"), nb::arg("valid"), nb::arg("d_uv_d_X"), nb::arg("d_uv_d_params"));
 
@@ -161,11 +188,13 @@ void bind_model(nb::module_& m, int id) {
         double* rp = rays.data();
         bool* vp = valid.data();
         nb::gil_scoped_release release;
-        for (size_t i = 0; i < n; ++i) {
-          Vec3<double> r;
-          vp[i] = c.unproject(Eigen::Map<const Vec2<double>>(up + 2 * i), r);
-          Eigen::Map<Vec3<double>>(rp + 3 * i) = r;
-        }
+        parallel_rows(n, [&](size_t begin, size_t end) {
+          for (size_t i = begin; i < end; ++i) {
+            Vec3<double> r;
+            vp[i] = c.unproject(Eigen::Map<const Vec2<double>>(up + 2 * i), r);
+            Eigen::Map<Vec3<double>>(rp + 3 * i) = r;
+          }
+        });
       },
       nb::arg("uv"), nb::arg("rays"), nb::arg("valid"));
 
@@ -180,14 +209,16 @@ void bind_model(nb::module_& m, int id) {
         double *rp = rays.data(), *jp = d_ray_d_uv.data();
         bool* vp = valid.data();
         nb::gil_scoped_release release;
-        Mat32<double> J;
-        for (size_t i = 0; i < n; ++i) {
-          Vec3<double> r;
-          vp[i] = c.unproject(Eigen::Map<const Vec2<double>>(up + 2 * i), r, &J);
-          if (!vp[i]) J.setConstant(r[0]);  // NaN, as the ray
-          Eigen::Map<Vec3<double>>(rp + 3 * i) = r;
-          Eigen::Map<Mat32<double>>(jp + 6 * i) = J;
-        }
+        parallel_rows(n, [&](size_t begin, size_t end) {
+          Mat32<double> J;
+          for (size_t i = begin; i < end; ++i) {
+            Vec3<double> r;
+            vp[i] = c.unproject(Eigen::Map<const Vec2<double>>(up + 2 * i), r, &J);
+            if (!vp[i]) J.setConstant(r[0]);  // NaN, as the ray
+            Eigen::Map<Vec3<double>>(rp + 3 * i) = r;
+            Eigen::Map<Mat32<double>>(jp + 6 * i) = J;
+          }
+        });
       },
       nb::arg("uv"), nb::arg("rays"), nb::arg("valid"), nb::arg("d_ray_d_uv"));
 }

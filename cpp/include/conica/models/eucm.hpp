@@ -44,7 +44,8 @@ class EUCM {
   static constexpr std::array<double, kNumParams> kLowerBounds = {0, 0, -kInf, -kInf, 0, 0};
   static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, 1, kInf};
 
-  explicit EUCM(const Params& params) : params_(params) {}
+  explicit EUCM(const Params& params)
+      : params_(params), inv_fu_(Scalar(1) / params[0]), inv_fv_(Scalar(1) / params[1]) {}
   const Params& params() const { return params_; }
 
   /// Parameter domain: common checks, alpha in [0, 1], beta > 0.
@@ -102,21 +103,30 @@ class EUCM {
 
   /// Unit ray through pixel uv by the closed-form inverse (eq. 31, 37).
   bool unproject(const Vec2<Scalar>& uv, Vec3<Scalar>& ray, Mat32<Scalar>* d_ray_d_uv = nullptr) const {
-    const Vec2<Scalar> m = detail::normalized_from_pixel(params_, uv);
+    using std::sqrt;
+    const Scalar alpha = params_[4], beta = params_[5];
+    const Vec2<Scalar> m((uv[0] - params_[2]) * inv_fu_, (uv[1] - params_[3]) * inv_fv_);
     const Scalar r2 = m.squaredNorm();
-    Scalar mz, dz_dr2;
-    if (!detail::eucm_lift_z(params_[4], params_[5], r2, mz, d_ray_d_uv ? &dz_dr2 : nullptr)) {
+    const detail::EucmSurfacePoint<Scalar> s = detail::eucm_surface(alpha, beta, r2);
+    if (!s.valid) {
       ray.setConstant(detail::quiet_nan<Scalar>());
       return false;
     }
-    const Vec3<Scalar> p(m[0], m[1], mz);  // eq. 31: a point of the projection surface
-    Eigen::Matrix<Scalar, 3, 3> d_ray_d_p;
-    ray = detail::normalized(p, d_ray_d_uv ? &d_ray_d_p : nullptr);
+    // The ray through the surface point (mx, my, num / den) (eq. 31, 37) is,
+    // as den >= 0, the one through (den mx, den my, num): one normalisation
+    // and no division (at den = 0 it is (mx, my, 0) normalised).
+    const Vec3<Scalar> q(s.den * m[0], s.den * m[1], s.num);
+    ray = s.den > Scalar(0) ? Vec3<Scalar>(q * (Scalar(1) / sqrt(q.squaredNorm())))
+                            : Vec3<Scalar>(m[0], m[1], Scalar(0)) / sqrt(r2);
     if (d_ray_d_uv) {
+      const Scalar dz_dr2 = detail::eucm_dz_dr2(alpha, beta, s);
+      const Scalar norm_p = sqrt(r2 + detail::eucm_z(s) * detail::eucm_z(s));
+      const Eigen::Matrix<Scalar, 3, 3> d_ray_d_p =
+          (Eigen::Matrix<Scalar, 3, 3>::Identity() - ray * ray.transpose()) / norm_p;
       Mat32<Scalar> d_p_d_uv;
-      d_p_d_uv << Scalar(1) / params_[0], Scalar(0),  //
-          Scalar(0), Scalar(1) / params_[1],          //
-          Scalar(2) * m[0] * dz_dr2 / params_[0], Scalar(2) * m[1] * dz_dr2 / params_[1];
+      d_p_d_uv << inv_fu_, Scalar(0),  //
+          Scalar(0), inv_fv_,          //
+          Scalar(2) * m[0] * dz_dr2 * inv_fu_, Scalar(2) * m[1] * dz_dr2 * inv_fv_;
       *d_ray_d_uv = d_ray_d_p * d_p_d_uv;
     }
     return true;
@@ -132,6 +142,7 @@ class EUCM {
   }
 
   Params params_;
+  Scalar inv_fu_, inv_fv_;
 };
 
 }  // namespace conica
