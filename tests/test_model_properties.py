@@ -51,13 +51,6 @@ PARAM_ORDER = {
 MODELS_PAST_90 = ("eucm", "ucm", "ds", "kb4")
 
 # Failures of the code under test, reported with reproductions; strict, so a fix shows.
-TANGENTIAL_UNDISTORT = (
-    "ucmd / pinhole unproject reject pixels of valid rays whose tangential terms carry |md| past the "
-    "largest radius of the radial part alone (RadialTangential::undistort's early f_hi > rd check)")
-TANGENTIAL_FOLD = (
-    "ucmd / pinhole validity checks only the radial fold; the tangential terms fold the projection "
-    "earlier (the Jacobian changes sign), two valid rays share a pixel and unproject returns the other")
-
 
 def _past_90(directions: np.ndarray) -> int:
     return int(np.count_nonzero(directions[:, 2] < 0))
@@ -83,7 +76,7 @@ def test_sample_sees_past_90_exactly_when_declared(sample):
     assert (_past_90(rays[valid]) > 0) == sample.past_90
 
 
-@each_sample(xfail={"ucmd-omnidir": TANGENTIAL_UNDISTORT, "pinhole-barrel": TANGENTIAL_UNDISTORT})
+@each_sample()
 def test_every_projected_ray_unprojects(sample):
     cam = sample.camera()
     uv, valid = cam.project(sphere_directions(N_DIRECTIONS))
@@ -91,7 +84,7 @@ def test_every_projected_ray_unprojects(sample):
     assert back.all(), f"{np.count_nonzero(~back)} of {len(back)} projected pixels do not unproject"
 
 
-@each_sample(xfail={"pinhole-rational": TANGENTIAL_FOLD, "ucmd-omnidir": TANGENTIAL_FOLD})
+@each_sample()
 def test_project_then_unproject_returns_the_ray(sample):
     cam = sample.camera()
     rays = interior_directions(cam, N_DIRECTIONS, FOLD_MARGIN)

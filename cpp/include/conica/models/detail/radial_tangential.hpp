@@ -9,8 +9,10 @@
 // UCM-D has no denominator (k4 = k5 = k6 = 0) and the paper's k4, k5 are the
 // tangential p1, p2 here. Coefficient order of d_md_d_coeffs: k1..k6, p1, p2.
 //
-// Validity: r^2 below the first zero of d(r D(r))/dr or of the denominator
-// (`fold_r2`); beyond it the radial mapping turns back.
+// Validity: r^2 below `fold_r2`, the first radius where the mapping stops
+// being locally invertible: the first zero of d(r D(r))/dr or of the
+// denominator, or, with tangential terms, of det(d md / d m) on any of 32
+// directions; beyond it two points of the plane would share a pixel.
 #pragma once
 
 #include <array>
@@ -33,40 +35,48 @@ class RadialTangential {
 
   explicit RadialTangential(const Coeffs& c) : c_(c), fold_r2_(compute_fold_r2(c)) {}
 
-  /// r^2 on the normalised plane where the radial mapping stops increasing.
+  /// r^2 on the normalised plane where the mapping stops being invertible.
   double fold_r2() const { return fold_r2_; }
   bool valid_r2(const S& r2) const { return scalar_part(r2) < fold_r2_; }
 
   Vec2<S> distort(const Vec2<S>& m, Mat22<S>* d_md_d_m = nullptr,
                   Eigen::Matrix<S, 2, kNumCoeffs>* d_md_d_coeffs = nullptr) const {
-    const S &x = m[0], &y = m[1];
-    const S &p1 = c_[6], &p2 = c_[7];
-    const S r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
-    const S num = S(1) + c_[0] * r2 + c_[1] * r4 + c_[2] * r6;
-    const S den = S(1) + c_[3] * r2 + c_[4] * r4 + c_[5] * r6;
-    const S D = num / den;
-    const Vec2<S> md(x * D + S(2) * p1 * x * y + p2 * (r2 + S(2) * x * x),
-                     y * D + p1 * (r2 + S(2) * y * y) + S(2) * p2 * x * y);
+    return distort_with(c_, m, d_md_d_m, d_md_d_coeffs);
+  }
+
+  /// `distort` with coefficients c of any scalar type T (the fold search
+  /// below runs it on doubles).
+  template <typename T>
+  static Vec2<T> distort_with(const Eigen::Matrix<T, kNumCoeffs, 1>& c, const Vec2<T>& m, Mat22<T>* d_md_d_m,
+                              Eigen::Matrix<T, 2, kNumCoeffs>* d_md_d_coeffs) {
+    const T &x = m[0], &y = m[1];
+    const T &p1 = c[6], &p2 = c[7];
+    const T r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
+    const T num = T(1) + c[0] * r2 + c[1] * r4 + c[2] * r6;
+    const T den = T(1) + c[3] * r2 + c[4] * r4 + c[5] * r6;
+    const T D = num / den;
+    const Vec2<T> md(x * D + T(2) * p1 * x * y + p2 * (r2 + T(2) * x * x),
+                     y * D + p1 * (r2 + T(2) * y * y) + T(2) * p2 * x * y);
     if (d_md_d_m) {
-      const S d_num = c_[0] + S(2) * c_[1] * r2 + S(3) * c_[2] * r4;
-      const S d_den = c_[3] + S(2) * c_[4] * r2 + S(3) * c_[5] * r4;
-      const S dD_dr2 = (d_num * den - num * d_den) / (den * den);
-      const S cross = S(2) * x * y * dD_dr2 + S(2) * p1 * x + S(2) * p2 * y;
-      *d_md_d_m << D + S(2) * x * x * dD_dr2 + S(2) * p1 * y + S(6) * p2 * x, cross,  //
-          cross, D + S(2) * y * y * dD_dr2 + S(6) * p1 * y + S(2) * p2 * x;
+      const T d_num = c[0] + T(2) * c[1] * r2 + T(3) * c[2] * r4;
+      const T d_den = c[3] + T(2) * c[4] * r2 + T(3) * c[5] * r4;
+      const T dD_dr2 = (d_num * den - num * d_den) / (den * den);
+      const T cross = T(2) * x * y * dD_dr2 + T(2) * p1 * x + T(2) * p2 * y;
+      *d_md_d_m << D + T(2) * x * x * dD_dr2 + T(2) * p1 * y + T(6) * p2 * x, cross,  //
+          cross, D + T(2) * y * y * dD_dr2 + T(6) * p1 * y + T(2) * p2 * x;
     }
     if (d_md_d_coeffs) {
-      const S powers[3] = {r2, r4, r6};
+      const T powers[3] = {r2, r4, r6};
       for (int i = 0; i < 3; ++i) {
         (*d_md_d_coeffs)(0, i) = x * powers[i] / den;
         (*d_md_d_coeffs)(1, i) = y * powers[i] / den;
         (*d_md_d_coeffs)(0, 3 + i) = -x * D * powers[i] / den;
         (*d_md_d_coeffs)(1, 3 + i) = -y * D * powers[i] / den;
       }
-      (*d_md_d_coeffs)(0, 6) = S(2) * x * y;
-      (*d_md_d_coeffs)(1, 6) = r2 + S(2) * y * y;
-      (*d_md_d_coeffs)(0, 7) = r2 + S(2) * x * x;
-      (*d_md_d_coeffs)(1, 7) = S(2) * x * y;
+      (*d_md_d_coeffs)(0, 6) = T(2) * x * y;
+      (*d_md_d_coeffs)(1, 6) = r2 + T(2) * y * y;
+      (*d_md_d_coeffs)(0, 7) = r2 + T(2) * x * x;
+      (*d_md_d_coeffs)(1, 7) = T(2) * x * y;
     }
     return md;
   }
@@ -85,13 +95,13 @@ class RadialTangential {
       double hi = std::isfinite(fold_r2_) ? std::sqrt(fold_r2_) : std::max(1.0, 2 * rd);
       double f_hi, df_hi;
       radial_and_derivative(hi, f_hi, df_hi);
-      if (std::isfinite(fold_r2_)) {
-        if (!(f_hi > rd)) return false;  // beyond the image of the valid region
-      } else {
+      if (!std::isfinite(fold_r2_)) {
         for (int k = 0; k < 64 && f_hi < rd; ++k) radial_and_derivative(hi *= 2, f_hi, df_hi);
       }
+      // The radial solve is only the start of the 2-D Newton below: the
+      // tangential terms may carry a valid point's |md| past f(hi).
       if (!solve_increasing([this](double x, double& f, double& df) { radial_and_derivative(x, f, df); },
-                            rd, 0.0, hi, 0.5 * tolerance, r)) {
+                            std::min(rd, f_hi), 0.0, hi, 0.5 * tolerance, r)) {
         return false;
       }
     }
@@ -101,7 +111,9 @@ class RadialTangential {
       const Vec2<S> residual = distort(m, &J) - md;
       const double err = std::hypot(scalar_part(residual[0]), scalar_part(residual[1]));
       if (!std::isfinite(err)) return false;
-      const Vec2<S> step = J.inverse() * residual;
+      Vec2<S> step = J.inverse() * residual;
+      // Stay inside the valid disc: halve a step that would leave it.
+      for (int h = 0; h < 60 && !valid_r2((m - step).squaredNorm()); ++h) step *= S(0.5);
       m -= step;  // on the last pass this step also carries dm/dmd for Jets
       if (err <= tolerance) {
         if (d_md_d_m) *d_md_d_m = J;
@@ -123,6 +135,11 @@ class RadialTangential {
     df = (num * den + 2 * s * (d_num * den - num * d_den)) / (den * den);
   }
 
+  /// The largest disc r^2 < fold_r2 of the normalised plane on which the
+  /// distortion is locally invertible: below the first zero of d(r D(r))/dr
+  /// or of the denominator (the radial fold), and below the first radius, on
+  /// any of kAzimuths directions, where det(d md / d m) reaches 0 (where the
+  /// tangential terms fold the mapping earlier).
   static double compute_fold_r2(const Coeffs& c) {
     const double k1 = scalar_part(c[0]), k2 = scalar_part(c[1]), k3 = scalar_part(c[2]);
     const double k4 = scalar_part(c[3]), k5 = scalar_part(c[4]), k6 = scalar_part(c[5]);
@@ -136,7 +153,24 @@ class RadialTangential {
       return std::min(den, num * den + 2 * s * (d_num * den - num * d_den));
     };
     constexpr double kSmallestR2 = 1e-12, kLargestR2 = 1e8;  // r from 1e-6 to 1e4 (89.994 deg for a pinhole)
-    return first_nonpositive(derivative_sign, kSmallestR2, kLargestR2, 2000, true);
+    double fold = first_nonpositive(derivative_sign, kSmallestR2, kLargestR2, 2000, true);
+    if (scalar_part(c[6]) == 0.0 && scalar_part(c[7]) == 0.0) return fold;  // radial only: det = D d(rD)/dr
+    Eigen::Matrix<double, kNumCoeffs, 1> cd;
+    for (int i = 0; i < kNumCoeffs; ++i) cd[i] = scalar_part(c[i]);
+    constexpr int kAzimuths = 32;
+    const double r_max = std::sqrt(std::min(fold, kLargestR2));
+    for (int a = 0; a < kAzimuths; ++a) {
+      const double phi = 2 * 3.14159265358979323846 * a / kAzimuths;
+      const double cp = std::cos(phi), sp = std::sin(phi);
+      auto det = [&](double r) {
+        Mat22<double> J;
+        distort_with<double>(cd, Vec2<double>(r * cp, r * sp), &J, nullptr);
+        return J.determinant();
+      };
+      const double r = first_nonpositive(det, 1e-6, r_max, 256, true);
+      fold = std::min(fold, r * r);
+    }
+    return fold;
   }
 
   Coeffs c_;
