@@ -15,9 +15,7 @@ Provenance of the parameter sets:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Dict, Optional, Tuple
-
-import pytest
+from typing import Dict, Tuple
 
 import conica
 
@@ -109,17 +107,3 @@ def samples_of(model: str) -> Dict[str, Sample]:
     """The samples of one model, by id."""
     return {k: s for k, s in SAMPLES.items() if s.model == model}
 
-
-def each_sample(xfail: Optional[Dict[str, str]] = None):
-    """Parametrises a test's ``sample`` argument over every sample, marking
-    the ids in ``xfail`` as strict expected failures with the given reason
-    (a known bug in the code under test, reported; strict, so the mark has
-    to go once the bug is fixed)."""
-    xfail = xfail or {}
-    unknown = set(xfail) - set(SAMPLES)
-    if unknown:
-        raise KeyError(f"xfail names unknown samples {sorted(unknown)}")
-    return pytest.mark.parametrize("sample", [
-        pytest.param(s, id=k, marks=[pytest.mark.xfail(strict=True, reason=xfail[k])] if k in xfail else [])
-        for k, s in SAMPLES.items()
-    ])

@@ -16,7 +16,7 @@ from hypothesis.extra import numpy as hnp
 
 import conica
 import finite_differences as fd
-from camera_samples import SAMPLES, each_sample, samples_of
+from camera_samples import SAMPLES, samples_of
 from sampling import direction, interior_directions, plane_pixels, ray_angle, sphere_directions
 
 EPS = np.finfo(float).eps
@@ -50,7 +50,6 @@ PARAM_ORDER = {
 }
 MODELS_PAST_90 = ("eucm", "ucm", "ds", "kb4")
 
-# Failures of the code under test, reported with reproductions; strict, so a fix shows.
 
 def _past_90(directions: np.ndarray) -> int:
     return int(np.count_nonzero(directions[:, 2] < 0))
@@ -76,7 +75,6 @@ def test_sample_sees_past_90_exactly_when_declared(sample):
     assert (_past_90(rays[valid]) > 0) == sample.past_90
 
 
-@each_sample()
 def test_every_projected_ray_unprojects(sample):
     cam = sample.camera()
     uv, valid = cam.project(sphere_directions(N_DIRECTIONS))
@@ -84,7 +82,6 @@ def test_every_projected_ray_unprojects(sample):
     assert back.all(), f"{np.count_nonzero(~back)} of {len(back)} projected pixels do not unproject"
 
 
-@each_sample()
 def test_project_then_unproject_returns_the_ray(sample):
     cam = sample.camera()
     rays = interior_directions(cam, N_DIRECTIONS, FOLD_MARGIN)
