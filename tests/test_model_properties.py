@@ -65,6 +65,7 @@ def test_models_that_see_behind_have_a_sample_that_does(model):
 
 
 def test_param_order_follows_the_conventions(model):
+    assert model in PARAM_ORDER, f"write the parameter order of {model!r} into PARAM_ORDER (docs/conventions.md)"
     assert " ".join(conica.MODELS[model].param_names) == PARAM_ORDER[model]
     assert conica.MODELS[model].model == model
 
@@ -276,7 +277,7 @@ def test_jacobians_do_not_change_the_results(sample):
     assert np.array_equal(ok, ok_j) and np.array_equal(rays, rays_j, equal_nan=True)
 
 
-@settings(max_examples=30, derandomize=True, deadline=None)
+@settings(max_examples=30, derandomize=True, deadline=None, database=None)
 @given(lead=hnp.array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=4))
 def test_batches_keep_their_leading_shape(lead):
     for model in conica.MODELS:
