@@ -187,7 +187,7 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
         existing camera.yaml there is kept unless ``force``
     fixed : parameter names held at their initial value (default: DEFAULT_FIXED)
     dsc : the BabelCalib target file for ``.orpc`` inputs (default: found beside them)
-    jobs, quiet, use_cache : detection processes, no progress bar, detection cache
+    jobs, quiet, use_cache : detection threads, no progress bar, detection cache
     """
     if out is not None and (Path(out) / "camera.yaml").exists() and not force:
         raise CommandError(f"{Path(out) / 'camera.yaml'} exists; use --force to overwrite it")

@@ -1,11 +1,15 @@
 """Checkerboard corners in one gray image.
 
-OpenCV's ``findChessboardCornersSB`` first (with ``CALIB_CB_EXHAUSTIVE |
-CALIB_CB_ACCURACY``; docs/calibration.md has the measurements behind the
-choice), then, where it finds nothing, the classic ``findChessboardCorners``
-refined by ``cornerSubPix``. The classic detector copes better with strong
-fisheye distortion, where the sector-based one often gives up. The grid is
-then given the board's ids (:func:`conica.calib.orient.label_grid`).
+OpenCV's classic ``findChessboardCorners`` refined by ``cornerSubPix`` first,
+then, where it finds nothing, the sector-based ``findChessboardCornersSB``
+with ``CALIB_CB_EXHAUSTIVE | CALIB_CB_ACCURACY``. The order is measured
+(docs/calibration.md, "Corner detection"): on rendered images with exact
+corners the classic detector with a window scaled to the squares is as
+accurate as SB through a normal lens (0.037 against 0.040 px mean error)
+and nearly three times more accurate through a 185° fisheye (0.037 against
+0.103 px), finds more boards in our real fisheye sets, and takes 0.02 s an
+image against SB's 0.1-0.6 s. The grid is then given the board's ids
+(:func:`conica.calib.orient.label_grid`).
 """
 
 from __future__ import annotations
@@ -22,7 +26,7 @@ from .orient import label_grid
 __all__ = ["DETECTOR_VERSION", "Detection", "detect_checkerboard"]
 
 #: Part of every cache key: change it whenever detection results could change.
-DETECTOR_VERSION = "checkerboard-1"
+DETECTOR_VERSION = "checkerboard-2"
 
 SB_FLAGS = cv2.CALIB_CB_EXHAUSTIVE | cv2.CALIB_CB_ACCURACY
 CLASSIC_FLAGS = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE
@@ -50,14 +54,15 @@ def _subpix_half_window(corners: np.ndarray, board: Checkerboard) -> int:
 def detect_checkerboard(gray: np.ndarray, board: Checkerboard) -> Optional[Detection]:
     """The inner corners of ``board`` in the 8-bit gray image, or None."""
     size = (board.cols, board.rows)
-    found, corners = cv2.findChessboardCornersSB(gray, size, flags=SB_FLAGS)
-    method = "sb"
-    if not found:
-        found, corners = cv2.findChessboardCorners(gray, size, flags=CLASSIC_FLAGS)
-        if not found:
-            return None
-        method = "classic"
+    found, corners = cv2.findChessboardCorners(gray, size, flags=CLASSIC_FLAGS)
+    method = "classic"
+    if found:
         half = _subpix_half_window(corners.reshape(-1, 2), board)
         corners = cv2.cornerSubPix(gray, corners, (half, half), (-1, -1), SUBPIX_CRITERIA)
+    else:
+        found, corners = cv2.findChessboardCornersSB(gray, size, flags=SB_FLAGS)
+        method = "sb"
+        if not found:
+            return None
     labelled, how = label_grid(corners.reshape(-1, 2), gray, board)
     return Detection(corners_px=labelled, method=method, orientation=how)

@@ -1,12 +1,18 @@
 """Corners of a board in many images: in parallel, cached, with progress.
 
 :func:`extract_corners` reads every file once (its bytes give the cache key,
-see :mod:`conica.calib.cache`), detects the misses on all cores with a
-process pool, and returns :class:`~conica.calib.observations.Observations`
+see :mod:`conica.calib.cache`), detects the misses on all cores, and returns :class:`~conica.calib.observations.Observations`
 in the order the images were given. Files that are not images and images of
 another size than the others are not errors: they are named in
 ``Observations.skipped`` with the reason; images with no board are listed
 in ``Observations.no_board``; both are reported through ``log``.
+
+The workers are threads: OpenCV's decoding and detection release the GIL,
+so they run on every core. A process pool was tried first and dropped: a
+forked worker of a process whose OpenCV threads were already running hung
+(seen in the test suite), and the spawn and forkserver methods re-import the
+caller's main script, which breaks any script that calls this function
+without an ``if __name__ == "__main__"`` guard.
 """
 
 from __future__ import annotations
@@ -14,11 +20,9 @@ from __future__ import annotations
 import os
 import sys
 from collections import Counter
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
-
-import cv2
 
 from ..targets import Checkerboard
 from .cache import DetectionCache
@@ -41,10 +45,6 @@ def _detect_bytes(data: bytes, name: str, board: Checkerboard) -> Result:
     return detect_checkerboard(gray, board), (gray.shape[1], gray.shape[0])
 
 
-def _init_worker() -> None:
-    cv2.setNumThreads(1)  # one process per core already
-
-
 def _detect_all(todo: Dict[str, Tuple[str, bytes]], board: Checkerboard, jobs: int,
                 progress: Progress) -> Dict[str, object]:
     """key -> Result or ImageReadError, for the images in ``todo`` (key -> (name, bytes))."""
@@ -57,7 +57,7 @@ def _detect_all(todo: Dict[str, Tuple[str, bytes]], board: Checkerboard, jobs: i
                 out[key] = e
             progress.advance()
         return out
-    with ProcessPoolExecutor(max_workers=jobs, initializer=_init_worker) as pool:
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
         futures = {key: pool.submit(_detect_bytes, data, name, board) for key, (name, data) in todo.items()}
         for key, fut in futures.items():
             try:
@@ -73,7 +73,7 @@ def extract_corners(images: Sequence[Path], board: Checkerboard, *, jobs: Option
                     log: Callable[[str], None] = warn_to_stderr) -> Observations:
     """Detects ``board`` in every image; see the module text.
 
-    ``jobs`` processes (default: every core); ``cache`` defaults to
+    ``jobs`` threads (default: every core); ``cache`` defaults to
     :class:`DetectionCache` in its default folder; ``use_cache=False``
     neither reads nor writes it."""
     jobs = jobs or os.cpu_count() or 1

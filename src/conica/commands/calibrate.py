@@ -84,7 +84,7 @@ def register(sub) -> None:
                    help="parameters to hold at their initial value (default: the pinhole's k4,k5,k6; "
                         "'none' frees all)")
     p.add_argument("--dsc", help="BabelCalib target file for .orpc corner files")
-    p.add_argument("--jobs", type=int, help="detection processes (default: every core)")
+    p.add_argument("--jobs", type=int, help="detection threads (default: every core)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--no-cache", action="store_true", help="neither read nor write the detection cache "
                                                             "($CONICA_CACHE_DIR or ~/.cache/conica)")
