@@ -11,9 +11,16 @@ from ..synth import DEFAULT_BOARD, PRESETS, render_dataset
 
 
 def stderr_progress(command: str):
-    """A progress callback that reports ``done/total`` images on stderr."""
+    """A progress callback that reports ``done/total`` images on stderr, on
+    one line rewritten in place where stderr is a terminal."""
+    live = sys.stderr.isatty()
+
     def report(done: int, total: int) -> None:
-        print(f"conica {command}: rendered {done}/{total} images", file=sys.stderr, flush=True)
+        text = f"conica {command}: rendered {done}/{total} images"
+        if live:
+            print("\r" + text, end="\n" if done == total else "", file=sys.stderr, flush=True)
+        else:
+            print(text, file=sys.stderr, flush=True)
     return report
 
 

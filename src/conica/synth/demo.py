@@ -20,8 +20,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, List, Optional, TextIO
 
-import numpy as np
-
 from ..accuracy import projection_error
 from .dataset import DEFAULT_BOARD, render_dataset
 from .folder import new_folder
@@ -49,14 +47,6 @@ class DemoResult:
     report: str = ""
 
 
-def covered_angle(truth: Truth) -> float:
-    """The largest angle (radians) from the optical axis of any true corner:
-    how far out the dataset constrains the lens."""
-    rays = np.concatenate([f.T_cam_board[:3, :3] @ truth.board.points.T + f.T_cam_board[:3, 3:4]
-                           for f in truth.frames], axis=1)
-    return float(np.arccos(np.clip(rays[2] / np.linalg.norm(rays, axis=0), -1.0, 1.0)).max())
-
-
 def _truth_lines(truth: Truth) -> List[str]:
     cam = truth.camera
     return [f"true {cam.model} camera, {cam.size[0]} x {cam.size[1]}:"] + [
@@ -80,13 +70,13 @@ def _comparison_lines(truth: Truth, result, rms: float, worst: float, angle: flo
     return lines
 
 
-def _calibration_module():
-    """``conica.calib`` where it is available, else None."""
+def _calibrate_function():
+    """``conica.calib.calibrate.calibrate`` where it is available, else None."""
     try:
-        from .. import calib
+        from ..calib.calibrate import calibrate
     except ImportError:
         return None
-    return calib if hasattr(calib, "calibrate") else None
+    return calibrate
 
 
 def run_demo(out="conica-demo", frames: int = 30, seed: int = 0, model: str = "eucm",
@@ -112,17 +102,18 @@ def run_demo(out="conica-demo", frames: int = 30, seed: int = 0, model: str = "e
         say(f"rendered {frames} images of a {DEFAULT_BOARD.cols} x {DEFAULT_BOARD.rows} board through the "
             f"{DEMO_LENS} lens into {out / 'images'} ({time.perf_counter() - start:.1f} s)")
         result = DemoResult(truth=truth, calibration=None)
-        calib = _calibration_module()
-        if calib is None:
+        calibrate = _calibrate_function()
+        if calibrate is None:
             for line in _truth_lines(truth):
                 say(line)
             say("calibration is not available in this version of conica (no conica.calib): showing the truth only")
         else:
             start = time.perf_counter()
-            calibration = calib.calibrate([tmp / "images"], DEFAULT_BOARD, model=model, out=tmp / "calibration",
-                                          quiet=True)
+            images = [tmp / "images" / f.image for f in truth.frames]  # not the folder: it holds truth.json too
+            calibration = calibrate(images, DEFAULT_BOARD, model=model, out=tmp / "calibration", quiet=True,
+                                    use_cache=False)  # no detection cache outside the demo folder
             say(f"calibrated {model} in {time.perf_counter() - start:.1f} s into {out / 'calibration'}")
-            angle = covered_angle(truth)
+            angle = truth.covered_angle()
             rms, worst = projection_error(truth.camera, calibration.camera, max_angle=angle)
             for line in _comparison_lines(truth, calibration, rms, worst, angle):
                 say(line)

@@ -36,9 +36,10 @@ __all__ = ["sample_poses", "pose_problem", "PoseLimits"]
 
 _CANDIDATES = 4  # best-candidate sampling: candidates drawn per pose
 _ATTEMPTS_PER_POSE = 50
-# A board that does not fit is tried again this much farther away, then
-# pulled towards the principal point by these fractions of its offset (so
-# that boards aimed near the border end up touching it).
+# A board that does not fit is pulled towards the principal point by these
+# fractions of its offset (so that boards aimed near the border end up
+# touching it), then tried again this much farther away. Pulling first keeps
+# boards large, which a narrow lens needs to pin down its focal length.
 _PULLS = (0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5)
 _DISTANCE_FACTORS = (1.0, 1.3, 1.7)
 
@@ -177,7 +178,7 @@ class _CentreSampler:
 
 def sample_poses(camera: CameraModel, board: Checkerboard, n: int, rng: RandomLike = None, *,
                  max_angle: Optional[float] = None, max_tilt_deg: float = 50.0, max_roll_deg: float = 30.0,
-                 size_range=(0.3, 0.7), **limits) -> np.ndarray:
+                 size_range=(0.4, 0.8), **limits) -> np.ndarray:
     """``n`` poses ``T_cam_board`` (an ``(n, 4, 4)`` array) that spread the
     board over ``camera``'s field of view; see the module docstring.
 
@@ -193,6 +194,7 @@ def sample_poses(camera: CameraModel, board: Checkerboard, n: int, rng: RandomLi
     principal = np.asarray(camera.params[2:4], dtype=np.float64)
     poses: List[np.ndarray] = []
     attempts = 0
+    problem = ""
     while len(poses) < n:
         for aim_uv in sampler.candidates():
             attempts += 1
@@ -206,7 +208,7 @@ def sample_poses(camera: CameraModel, board: Checkerboard, n: int, rng: RandomLi
                 poses.append(T)
                 sampler.chosen.append(aim_uv)
                 break
-    return np.array(poses)
+    return np.array(poses).reshape(-1, 4, 4)
 
 
 class _PoseDraw:
@@ -220,12 +222,12 @@ class _PoseDraw:
 
     def fit(self, camera: CameraModel, board: Checkerboard, aim_uv: np.ndarray, principal: np.ndarray,
             limits: PoseLimits):
-        """The first pose of this draw, aimed at ``aim_uv``, farther, or
-        pulled towards ``principal``, that :func:`pose_problem` accepts, and
+        """The first pose of this draw, aimed at ``aim_uv`` or pulled towards
+        ``principal``, then farther, that :func:`pose_problem` accepts, and
         None and the last problem where none is."""
         problem = "the board does not project"
-        for pull in _PULLS:
-            for factor in _DISTANCE_FACTORS:
+        for factor in _DISTANCE_FACTORS:
+            for pull in _PULLS:
                 T = self.pose(camera, board, principal + (1 - pull) * (aim_uv - principal), factor)
                 if T is None:
                     continue

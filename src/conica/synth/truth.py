@@ -63,6 +63,12 @@ class Truth:
     supersample: Optional[int] = None
     appearance: Dict[str, Any] = field(default_factory=dict)
 
+    def covered_angle(self) -> float:
+        """The largest angle (radians) from the optical axis of any true
+        corner: how far out the dataset constrains the lens."""
+        X = np.concatenate([self.board.points @ f.T_cam_board[:3, :3].T + f.T_cam_board[:3, 3] for f in self.frames])
+        return float(np.arccos(np.clip(X[:, 2] / np.linalg.norm(X, axis=1), -1.0, 1.0)).max())
+
     def to_dict(self) -> dict:
         return {
             "format": FORMAT, "version": VERSION,
