@@ -65,6 +65,7 @@ class View:
     :class:`EquirectView`. ``fx, fy`` are pixels per unit of the view's
     coordinate (per radian on angular axes), ``(cx, cy)`` the pixel of the
     view's axis (default: the image centre, ``((w - 1) / 2, (h - 1) / 2)``).
+    A view is immutable: make a new one to change it.
     """
 
     kind: str = ""
@@ -77,11 +78,20 @@ class View:
         w, h = self.size
         cx, cy = ((w - 1) / 2.0, (h - 1) / 2.0) if center is None else (float(center[0]), float(center[1]))
         self.fx, self.fy, self.cx, self.cy = float(fx), float(fy), cx, cy
-        self.yaw_deg, self.pitch_deg, self.roll_deg = float(yaw_deg), float(pitch_deg), float(roll_deg)
+        angles = (float(yaw_deg), float(pitch_deg), float(roll_deg))
+        if not all(math.isfinite(a) for a in angles):
+            raise ValueError(f"{type(self).__name__}: yaw, pitch and roll must be finite, got {angles}")
+        self.yaw_deg, self.pitch_deg, self.roll_deg = angles
         R = np.empty((3, 3))
-        _core.rotation_source_from_virtual(math.radians(yaw_deg), math.radians(pitch_deg), math.radians(roll_deg), R)
+        _core.rotation_source_from_virtual(*(math.radians(a) for a in angles), R)
         R.setflags(write=False)
         self._R = R
+        self._frozen = True
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if getattr(self, "_frozen", False):
+            raise AttributeError(f"{type(self).__name__} is immutable: make a new view")
+        super().__setattr__(name, value)
 
     @property
     def R_source_from_virtual(self) -> np.ndarray:
@@ -125,6 +135,8 @@ def _focal(kind: str, size: Tuple[int, int], fov_deg: Optional[float], focal: Op
            from_fov) -> float:
     if (fov_deg is None) == (focal is None):
         raise ValueError(f"{kind}: give exactly one of fov_deg and focal")
+    if fov_deg is not None and not (math.isfinite(fov_deg) and fov_deg > 0):
+        raise ValueError(f"{kind}: fov_deg must be a finite number > 0, got {fov_deg}")
     if focal is not None:
         return float(focal)
     return from_fov(size[0], math.radians(float(fov_deg)))

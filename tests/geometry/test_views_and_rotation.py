@@ -105,6 +105,21 @@ def test_fov_and_focal_are_exclusive():
         CylindricalView(size=(64, 48))
 
 
+def test_views_are_immutable():
+    view = PinholeView(size=(64, 48), fov_deg=90)
+    with pytest.raises(AttributeError, match="immutable"):
+        view.yaw_deg = 10.0
+    with pytest.raises(ValueError, match="read-only"):
+        view.R_source_from_virtual[0, 0] = 2.0
+
+
+def test_bad_angles_and_field_of_view():
+    with pytest.raises(ValueError, match="finite"):
+        PinholeView(size=(64, 48), fov_deg=90, yaw_deg=float("nan"))
+    with pytest.raises(ValueError, match="fov_deg must be a finite number > 0"):
+        CylindricalView(size=(64, 48), fov_deg=-10)
+
+
 def test_bad_size():
     with pytest.raises(ValueError, match="size"):
         EquirectView(size=(0, 48), fov_deg=90)
