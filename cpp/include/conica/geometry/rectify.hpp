@@ -40,20 +40,31 @@ struct ImageSize {
 };
 
 /// Fills rows [row_begin, row_end) of the maps (see the header comment).
+/// The rotation is applied on plain scalars rather than as an Eigen
+/// expression: that keeps the loop fast also in builds optimised for size
+/// (nanobind modules default to -Os, which stops Eigen's inlining).
 template <typename Camera, typename View>
 void rectify_rows(const Camera& camera, ImageSize source, const View& view, const Mat33& R_source_from_virtual,
                   int row_begin, int row_end, float* map_x, float* map_y, std::uint8_t* mask) {
   const double u_max = source.width - 1.0, v_max = source.height - 1.0;
-  const Eigen::Matrix<double, 3, 3> R = R_source_from_virtual;
+  double R[9];
+  for (int i = 0; i < 9; ++i) R[i] = R_source_from_virtual(i / 3, i % 3);
+  Vec3<double> ray, ray_source;
+  Vec2<double> uv = Vec2<double>::Zero();  // read only where a projection wrote it
   for (int v = row_begin; v < row_end; ++v) {
     for (int u = 0; u < view.k.width; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * view.k.width + u;
-      Vec3<double> ray;
-      Vec2<double> uv;
-      const bool ok = view.ray(u, v, ray) && camera.project(R * ray, uv) &&  //
-                      uv[0] >= 0.0 && uv[0] <= u_max && uv[1] >= 0.0 && uv[1] <= v_max;
-      map_x[i] = ok ? static_cast<float>(uv[0]) : kMaskedValue;
-      map_y[i] = ok ? static_cast<float>(uv[1]) : kMaskedValue;
+      bool ok = view.ray(u, v, ray);
+      if (ok) {
+        const double* d = ray.data();
+        double* s = ray_source.data();
+        for (int j = 0; j < 3; ++j) s[j] = R[3 * j] * d[0] + R[3 * j + 1] * d[1] + R[3 * j + 2] * d[2];
+        ok = camera.project(ray_source, uv);
+      }
+      const double pu = uv.data()[0], pv = uv.data()[1];
+      ok = ok && pu >= 0.0 && pu <= u_max && pv >= 0.0 && pv <= v_max;
+      map_x[i] = ok ? static_cast<float>(pu) : kMaskedValue;
+      map_y[i] = ok ? static_cast<float>(pv) : kMaskedValue;
       if (mask) mask[i] = ok ? 1 : 0;
     }
   }
