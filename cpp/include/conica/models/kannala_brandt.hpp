@@ -63,20 +63,29 @@ class KannalaBrandt4 {
     using std::atan2;
     using std::sqrt;
     const Scalar &x = X[0], &y = X[1], &z = X[2];
-    const Scalar r2 = x * x + y * y, r = sqrt(r2);
-    if (!(r > Scalar(0) || z > Scalar(0))) {
-      uv.setConstant(detail::quiet_nan<Scalar>());
-      return false;
-    }
-    const Scalar theta = atan2(r, z);
-    if (!(theta < Scalar(theta_max_))) {
-      uv.setConstant(detail::quiet_nan<Scalar>());
-      return false;
+    const Scalar r2 = x * x + y * y;
+    // g = theta / r, (dg/dr) / r and t2 = theta^2; near the axis from r^2
+    // alone (no sqrt, so that Jets have finite derivatives on the axis too).
+    Scalar g, dg_dr_over_r, t2;
+    if (z > Scalar(0) && r2 < Scalar(kSmallAngle * kSmallAngle) * z * z) {
+      near_axis_theta_over_r(r2, z, g, dg_dr_over_r);
+      t2 = r2 * g * g;
+      if (!(detail::scalar_part(t2) < theta_max_ * theta_max_)) {
+        uv.setConstant(detail::quiet_nan<Scalar>());
+        return false;
+      }
+    } else {
+      const Scalar r = sqrt(r2);
+      const Scalar theta = atan2(r, z);
+      if (!(r > Scalar(0) || z > Scalar(0)) || !(theta < Scalar(theta_max_))) {
+        uv.setConstant(detail::quiet_nan<Scalar>());
+        return false;
+      }
+      g = theta / r;
+      dg_dr_over_r = (r * z / (r2 + z * z) - theta) / (r2 * r);
+      t2 = theta * theta;
     }
     // m = P(theta) g (x, y) with P = theta_d / theta and g = theta / r.
-    Scalar g, dg_dr_over_r;
-    theta_over_r(r, z, theta, g, dg_dr_over_r);
-    const Scalar t2 = theta * theta;
     const Scalar P = poly(t2);
     const Vec2<Scalar> m(P * g * x, P * g * y);
     uv = detail::pixel_from_normalized(params_, m);
@@ -110,22 +119,36 @@ class KannalaBrandt4 {
 
   bool unproject(const Vec2<Scalar>& uv, Vec3<Scalar>& ray, Mat32<Scalar>* d_ray_d_uv = nullptr) const {
     using std::cos;
-    using std::sin;
     using std::sqrt;
     const Vec2<Scalar> m = detail::normalized_from_pixel(params_, uv);
-    const Scalar theta_d = sqrt(m.squaredNorm());
-    Scalar theta;
-    if (!solve_theta(theta_d, theta)) {
+    const Scalar td2 = m.squaredNorm();  // theta_d^2
+    Scalar t2, theta;                    // theta^2 and, away from the axis, theta
+    const bool near_axis = td2 < Scalar(kSmallAngle * kSmallAngle);
+    if (near_axis) {
+      // theta P(theta) = theta_d solved for theta^2 from theta_d^2 alone,
+      // t2 P(t2)^2 = td2, by Newton from t2 = td2 (Jet-safe on the axis).
+      if (!(detail::scalar_part(td2) < theta_d_of(theta_max_) * theta_d_of(theta_max_))) {
+        ray.setConstant(detail::quiet_nan<Scalar>());
+        return false;
+      }
+      t2 = td2;
+      for (int it = 0; it < kNearAxisNewtonSteps; ++it) {
+        const Scalar P = poly(t2);
+        t2 -= (t2 * P * P - td2) / (P * P + t2 * P * poly_derivative_over_theta(t2));
+      }
+      theta = Scalar(0);  // not used near the axis
+    } else if (!solve_theta(sqrt(td2), theta)) {
       ray.setConstant(detail::quiet_nan<Scalar>());
       return false;
+    } else {
+      t2 = theta * theta;
     }
     // ray = (s mx, s my, cos theta) with s = sin(theta) / theta_d = sinc(theta) / P(theta).
-    const Scalar t2 = theta * theta;
     const Scalar P = poly(t2);
-    Scalar sinc, dsinc_over_theta;
-    sinc_and_derivative(theta, sinc, dsinc_over_theta);
+    Scalar sinc, dsinc_over_theta, cos_theta;
+    sinc_cos(near_axis, t2, theta, sinc, dsinc_over_theta, cos_theta);
     const Scalar s = sinc / P;
-    ray << s * m[0], s * m[1], cos(theta);
+    ray << s * m[0], s * m[1], cos_theta;
     if (d_ray_d_uv) {
       // d theta / d theta_d = 1 / f' with f' = d theta_d / d theta;
       // (ds/dtheta) / theta = (dsinc_over_theta P - sinc Q) / P^2.
@@ -151,6 +174,9 @@ class KannalaBrandt4 {
   /// Below this ratio r / z the closed forms of theta / r and of sinc lose
   /// digits to cancellation; their Taylor series are exact to double there.
   static constexpr double kSmallAngle = 1e-2;
+  /// Newton steps on t2 near the axis: quadratic from t2 = td2, whose error
+  /// there is below k1 * 1e-4 relative, so 4 steps reach double precision.
+  static constexpr int kNearAxisNewtonSteps = 4;
 
   /// P(theta) = theta_d / theta = 1 + k1 t2 + k2 t2^2 + k3 t2^3 + k4 t2^4.
   Scalar poly(const Scalar& t2) const {
@@ -163,33 +189,35 @@ class KannalaBrandt4 {
            t2 * (Scalar(4) * params_[5] + t2 * (Scalar(6) * params_[6] + t2 * Scalar(8) * params_[7]));
   }
 
-  /// g = theta / r and (dg/dr) / r, with the Taylor series near the axis.
-  static void theta_over_r(const Scalar& r, const Scalar& z, const Scalar& theta, Scalar& g,
-                           Scalar& dg_dr_over_r) {
-    if (z > Scalar(0) && r < Scalar(kSmallAngle) * z) {
-      const Scalar t = r / z, t2 = t * t, iz = Scalar(1) / z;
-      // atan(t)/t = 1 - t^2/3 + t^4/5 - t^6/7;  (t/(1+t^2) - atan t)/t^3 = -2/3 + 4t^2/5 - 6t^4/7 + 8t^6/9
-      g = iz * (Scalar(1) + t2 * (Scalar(-1.0 / 3) + t2 * (Scalar(1.0 / 5) + t2 * Scalar(-1.0 / 7))));
-      dg_dr_over_r = iz * iz * iz *
-                     (Scalar(-2.0 / 3) + t2 * (Scalar(4.0 / 5) + t2 * (Scalar(-6.0 / 7) + t2 * Scalar(8.0 / 9))));
-    } else {
-      const Scalar rho2 = r * r + z * z;
-      g = theta / r;
-      dg_dr_over_r = (r * z / rho2 - theta) / (r * r * r);
-    }
+  /// Near the axis (r < kSmallAngle z, z > 0): g = theta / r and (dg/dr) / r
+  /// from their Taylor series in t^2 = r^2 / z^2, where the closed forms
+  /// atan(t) / t and (t / (1 + t^2) - atan t) / t^3 lose digits:
+  ///   atan(t)/t = 1 - t^2/3 + t^4/5 - t^6/7,
+  ///   (t/(1+t^2) - atan t)/t^3 = -2/3 + 4t^2/5 - 6t^4/7 + 8t^6/9.
+  static void near_axis_theta_over_r(const Scalar& r2, const Scalar& z, Scalar& g, Scalar& dg_dr_over_r) {
+    const Scalar tt = r2 / (z * z), iz = Scalar(1) / z;
+    g = iz * (Scalar(1) + tt * (Scalar(-1.0 / 3) + tt * (Scalar(1.0 / 5) + tt * Scalar(-1.0 / 7))));
+    dg_dr_over_r =
+        iz * iz * iz * (Scalar(-2.0 / 3) + tt * (Scalar(4.0 / 5) + tt * (Scalar(-6.0 / 7) + tt * Scalar(8.0 / 9))));
   }
 
-  /// sin(theta) / theta and (d/dtheta (sin theta / theta)) / theta.
-  static void sinc_and_derivative(const Scalar& theta, Scalar& sinc, Scalar& dsinc_over_theta) {
+  /// sin(theta) / theta, (d/dtheta (sin theta / theta)) / theta and cos(theta);
+  /// from t2 = theta^2 alone (Taylor series, exact to double for t2 well past
+  /// kSmallAngle^2) near the axis or below kSmallAngle, else from theta.
+  static void sinc_cos(bool near_axis, const Scalar& t2, const Scalar& theta, Scalar& sinc,
+                       Scalar& dsinc_over_theta, Scalar& cos_theta) {
     using std::cos;
     using std::sin;
-    if (theta < Scalar(kSmallAngle)) {
-      const Scalar t2 = theta * theta;
+    if (near_axis || t2 < Scalar(kSmallAngle * kSmallAngle)) {
       sinc = Scalar(1) + t2 * (Scalar(-1.0 / 6) + t2 * (Scalar(1.0 / 120) + t2 * Scalar(-1.0 / 5040)));
-      dsinc_over_theta = Scalar(-1.0 / 3) + t2 * (Scalar(1.0 / 30) + t2 * (Scalar(-1.0 / 840) + t2 * Scalar(1.0 / 45360)));
+      dsinc_over_theta =
+          Scalar(-1.0 / 3) + t2 * (Scalar(1.0 / 30) + t2 * (Scalar(-1.0 / 840) + t2 * Scalar(1.0 / 45360)));
+      cos_theta = Scalar(1) + t2 * (Scalar(-0.5) + t2 * (Scalar(1.0 / 24) + t2 * (Scalar(-1.0 / 720) +
+                                                                                  t2 * Scalar(1.0 / 40320))));
     } else {
       sinc = sin(theta) / theta;
       dsinc_over_theta = (theta * cos(theta) - sin(theta)) / (theta * theta * theta);
+      cos_theta = cos(theta);
     }
   }
 
@@ -199,7 +227,7 @@ class KannalaBrandt4 {
   bool solve_theta(const Scalar& target, Scalar& theta) const {
     const double want = detail::scalar_part(target);
     if (!(want < theta_d_of(theta_max_))) return false;
-    const double tol = detail::normalized_tolerance(
+    const double tol = detail::normalized_tolerance<Scalar>(
         std::max(detail::scalar_part(params_[0]), detail::scalar_part(params_[1])), want);
     double t;
     auto f_and_df = [this](double x, double& f, double& df) {

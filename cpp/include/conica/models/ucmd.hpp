@@ -81,7 +81,7 @@ class UCMD {
 
   bool unproject(const Vec2<Scalar>& uv, Vec3<Scalar>& ray, Mat32<Scalar>* d_ray_d_uv = nullptr) const {
     const Vec2<Scalar> md = detail::normalized_from_pixel(params_, uv);
-    const double tol = detail::normalized_tolerance(
+    const double tol = detail::normalized_tolerance<Scalar>(
         std::max(detail::scalar_part(params_[0]), detail::scalar_part(params_[1])),
         std::hypot(detail::scalar_part(md[0]), detail::scalar_part(md[1])));
     Vec2<Scalar> m;
