@@ -83,13 +83,12 @@ def _fixed_for(model: str, fixed: Optional[Sequence[str]]) -> tuple:
     return names
 
 
-def _fit(model: str, obs: Observations, fixed: tuple, threads: int) -> tuple:
-    """``(fit, total solve seconds)`` of ``model`` on ``obs`` (steps 2-4 of the module text)."""
+def _fit(model: str, obs: Observations, fixed: tuple, threads: int) -> RobustFit:
+    """The fit of ``model`` on ``obs`` (steps 2-4 of the module text)."""
     init = initial_eucm(obs)
     eucm = robust_solve(init.camera, init.poses, obs, fixed=fixed if model == "eucm" else (), threads=threads)
-    seconds = eucm.solve_s
     if model == "eucm":
-        return eucm, seconds
+        return eucm
     angle = max_observed_angle(eucm.solution.camera, obs) or np.pi / 2
     start = fit_model(model, eucm.solution.camera, angle, fixed=fixed)
     poses = eucm.poses
@@ -102,7 +101,7 @@ def _fit(model: str, obs: Observations, fixed: tuple, threads: int) -> tuple:
     poses = np.where(np.array([m.sum() >= MIN_FRAME_CORNERS for m in inliers])[:, None], poses, np.nan)
     fit = robust_solve(start, poses, obs, fixed=fixed, inliers=inliers, threads=threads)
     fit.rejected_frames = {**eucm.rejected_frames, **fit.rejected_frames}
-    return fit, seconds + fit.solve_s
+    return fit
 
 
 def calibrate_observations(obs: Observations, model: str = "eucm", *, fixed: Optional[Sequence[str]] = None,
@@ -116,16 +115,18 @@ def calibrate_observations(obs: Observations, model: str = "eucm", *, fixed: Opt
         raise CommandError(f"only {len(obs.frames)} of {frames_total} frames have corners; "
                            f"a calibration needs at least {MIN_FRAMES}"
                            + (f" (no board found in: {', '.join(obs.no_board)})" if obs.no_board else ""))
-    fit, seconds = _fit(model, obs, fixed_names, threads)
+    try:
+        fit = _fit(model, obs, fixed_names, threads)
+    except ValueError as e:  # the solver's or a model's refusal of the data
+        raise CommandError(f"the {model} calibration failed: {e}") from None
     sol = fit.solution
     if not sol.converged:
         raise CommandError(f"the {model} solve did not converge after {sol.iterations} iterations "
                            f"({sol.message}); no camera written")
-    return _result(obs, model, fit, seconds, fixed_names, frames_total)
+    return _result(obs, model, fit, fixed_names, frames_total)
 
 
-def _result(obs: Observations, model: str, fit: RobustFit, seconds: float, fixed: tuple,
-            frames_total: int) -> CalibrationResult:
+def _result(obs: Observations, model: str, fit: RobustFit, fixed: tuple, frames_total: int) -> CalibrationResult:
     sol = fit.solution
     names = MODELS[model].param_names
     if sol.covariance is not None:
@@ -165,7 +166,7 @@ def _result(obs: Observations, model: str, fit: RobustFit, seconds: float, fixed
         corners_used=int(r.shape[0]),
         outliers={"corners": outlier_corners, "frames": len(rejected), "threshold_px": float(fit.threshold_px),
                   "rejected_frames": rejected},
-        solve_s=float(seconds), board=obs.board,
+        solve_s=float(fit.solve_s), board=obs.board,
         poses={obs.frames[k].name: fit.poses[k] for k in range(len(obs.frames)) if fit.frames_used[k]},
         residuals=rows, skipped=dict(obs.skipped), fixed=fixed, iterations=sol.iterations, message=sol.message,
         covariance=sol.covariance)

@@ -56,6 +56,9 @@ NEUTRAL_SHAPE: Dict[str, Dict[str, float]] = {
     "kb4": {"k1": 0.0, "k2": 0.0, "k3": 0.0, "k4": 0.0},
     "pinhole": {n: 0.0 for n in ("k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6")},
 }
+#: EUCM's alpha = 1 has no UCM equivalent (xi = alpha / (1 - alpha) would be
+#: infinite); a UCM fit starts from xi = 99 at most.
+MAX_ALPHA_FOR_UCM = 0.99
 #: A pinhole sees less than 90°; fit it on rays up to this angle from the axis.
 PINHOLE_MAX_FIT_ANGLE = np.radians(75.0)
 
@@ -147,7 +150,7 @@ def _start_params(cls: Type[CameraModel], source: CameraModel) -> np.ndarray:
     shape = dict(NEUTRAL_SHAPE[cls.model])
     scale = 1.0
     if source.model == "eucm" and cls.model in ("ucm", "ucmd"):
-        alpha = source.params[4]
+        alpha = min(source.params[4], MAX_ALPHA_FOR_UCM)
         shape["xi"] = alpha / (1 - alpha)  # section III: alpha = xi / (1 + xi)
         scale = 1 + shape["xi"]  # fu_ucm = (1 + xi) fu_eucm
     if source.model == "eucm" and cls.model == "ds":

@@ -39,7 +39,9 @@ class CalibrationResult:
     frames_total: int  #: images (or corner-file frames) given, with or without a board
     corners_used: int
     outliers: Dict[str, object]  #: {"corners": n, "frames": n, "threshold_px": x, "reasons": {...}}
-    solve_s: float  #: the Ceres time of all solves (the detection excluded)
+    #: Ceres time of this model's outlier rounds and last solve; the initial
+    #: approximation (and, for other models, the EUCM solve they start from) is not included
+    solve_s: float
     board: Checkerboard
     poses: Dict[str, np.ndarray]  #: frame name -> T_cam_board (qw qx qy qz tx ty tz)
     #: per corner: (frame name, id, u, v, du, dv, status) with du, dv = projected - observed
