@@ -43,6 +43,8 @@ class Section:
 
 SECTIONS = [
     Section("Camera models", "run_models.py"),
+    Section("Calibration solve", "bench_solver.py"),
+    Section("Rectification", "bench_rectify.py"),
 ]
 
 HEADER = """# Benchmarks
