@@ -6,7 +6,7 @@ name       model   image       like
 fisheye185 eucm    1296 x 966  the paper's Fujinon FE185C057HA-1 (Table I:
                                alpha 0.629, beta 1.02); 185 deg image circle
 tumvi195   kb4     512 x 512   the TUM-VI fisheye cameras; 195 deg image circle
-wide120    ds      1024 x 768  a 120 deg (horizontal) wide-angle lens
+wide120    ucm     1024 x 768  a 120 deg (horizontal) wide-angle lens
 pinhole    pinhole 640 x 480   a normal lens with mild barrel distortion
 ========== ======= =========== ===================================================
 
@@ -22,9 +22,13 @@ How the numbers were chosen:
   published TUM-VI calibrations (190 px, near the centre of 512 x 512); the
   195 deg circle (radius 319 px) is cut by the image sides, so the corners
   are black.
-- wide120: Double Sphere with xi = -0.15 and alpha = 0.57 puts the ray at
-  60 deg at a normalised radius of 1.2681, so fu = 404 px spans 120 deg
-  across the 1024 px width.
+- wide120: UCM with xi = 0.8 puts the ray at 60 deg at a normalised radius
+  of sin 60 / (cos 60 + xi) = 0.6662 (eq. 6), so fu = 768.6 px spans 120 deg
+  across the 1024 px width; near the axis it is a 427 px lens (fu / (1 + xi))
+  with 31 % barrel compression at the image sides. UCM rather than Double
+  Sphere: over 120 deg Double Sphere's xi, alpha and fu trade off so closely
+  that a calibration cannot pin them down (a fit 0.02 px from the truth had
+  fu 602 instead of 404), and a preset must be recoverable.
 - pinhole: 525 px focal length (about 63 deg across 640 px) with k1 = -0.08,
   k2 = 0.03: about 16 px of barrel distortion at the image corners, of the
   order of a webcam's.
@@ -36,7 +40,7 @@ import math
 from pathlib import Path
 from typing import Callable, Dict
 
-from ..models import DoubleSphere, EUCM, KannalaBrandt4, Pinhole
+from ..models import EUCM, KannalaBrandt4, Pinhole, UCM
 from .lens import Lens, lens_from_camera_file
 
 __all__ = ["PRESETS", "preset", "resolve_lens"]
@@ -54,7 +58,7 @@ def tumvi195() -> Lens:
 
 
 def wide120() -> Lens:
-    camera = DoubleSphere(fu=404.0, fv=403.6, u0=513.1, v0=382.4, xi=-0.15, alpha=0.57, size=(1024, 768))
+    camera = UCM(fu=768.6, fv=767.9, u0=513.1, v0=382.4, xi=0.8, size=(1024, 768))
     return Lens("wide120", camera)
 
 
