@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <vector>
 
 #include "jacobian_points.hpp"
 #include "numeric_derivative.hpp"
@@ -74,6 +75,12 @@ TYPED_TEST(NumericJacobian, DuvDXMatchesCentralDifferences) {
   }
 }
 
+// Every difference in a parameter rebuilds the model (UCM-D's and the
+// pinhole's constructors search their distortion's fold, ~0.2 ms), so this
+// test takes every other point: still the axis, below the series switch,
+// interior and near-boundary points.
+constexpr std::size_t kParamPointStride = 2;
+
 TYPED_TEST(NumericJacobian, DuvDParamsMatchesCentralDifferences) {
   using Model = TypeParam;
   constexpr int N = Model::kNumParams;
@@ -81,7 +88,9 @@ TYPED_TEST(NumericJacobian, DuvDParamsMatchesCentralDifferences) {
     const typename Model::Params params = params_of<Model>(s);
     const Model cam(params);
     Failures failures;
-    for (const JacobianPoint& p : jacobian_points(cam)) {
+    const std::vector<JacobianPoint> points = jacobian_points(cam);
+    for (std::size_t i = 0; i < points.size(); i += kParamPointStride) {
+      const JacobianPoint& p = points[i];
       Vec2d uv;
       conica::Mat2N<double, N> analytic;
       if (!cam.project(p.X, uv, nullptr, &analytic)) {

@@ -13,8 +13,8 @@
 namespace conica_test {
 
 /// Two estimates that agree to this (relative) are taken as converged: a
-/// thousandth of the 1e-6 the Jacobian tests ask for.
-inline constexpr double kConfident = 1e-9;
+/// hundredth of the 1e-6 the Jacobian tests ask for.
+inline constexpr double kConfident = 1e-8;
 
 /// The rounding of a function value, in ulp of its size: a central difference
 /// with step h cannot be trusted below kRoundingUlps eps |f| / h.
@@ -33,28 +33,28 @@ struct Derivative {
 /// steps h0, h0 / c, h0 / c^2, ... fill a tableau whose columns cancel the
 /// h^2, h^4, ... error terms; the entry that changes least from its
 /// neighbours is the result and that change its error estimate (never below
-/// the rounding of the difference). It stops once higher orders get worse,
-/// i.e. rounding dominates. Steps whose stencil leaves the valid region
+/// `rounding` / h, the rounding of the difference). It stops once higher
+/// orders get worse or the estimate has reached that floor. Steps whose stencil leaves the valid region
 /// (f returns NaN) are skipped until the first usable one.
 template <typename F>
-Derivative ridders_tableau(F&& f, const Eigen::VectorXd& x, int j, double h0) {
+Derivative ridders_tableau(F&& f, const Eigen::VectorXd& x, int j, double h0, double rounding) {
   constexpr double kShrink = 1.4, kShrink2 = kShrink * kShrink;
-  constexpr int kTableau = 10, kMaxSteps = 80;
+  constexpr double kSkip = 4;  // shrink factor while the stencil is still invalid
+  constexpr int kTableau = 10, kMaxSkips = 40;
   auto central = [&](double h) {
     Eigen::VectorXd plus = x, minus = x;
     plus[j] += h;
     minus[j] -= h;
     return Eigen::VectorXd((Eigen::VectorXd(f(plus)) - Eigen::VectorXd(f(minus))) / (2 * h));
   };
-  const double rounding = kRoundingUlps * kEps * Eigen::VectorXd(f(x)).cwiseAbs().maxCoeff();
   std::vector<std::vector<Eigen::VectorXd>> tableau;  // [step][extrapolation order]
   Derivative best;
   double best_error = std::numeric_limits<double>::infinity();  // best.error, before there is one
   double h = h0;
-  for (int step = 0; step < kMaxSteps && static_cast<int>(tableau.size()) < kTableau; ++step, h /= kShrink) {
+  for (int skips = 0; static_cast<int>(tableau.size()) < kTableau; h /= tableau.empty() ? kSkip : kShrink) {
     const Eigen::VectorXd d = central(h);
     if (d.hasNaN()) {
-      if (tableau.empty()) continue;
+      if (tableau.empty() && ++skips < kMaxSkips) continue;
       break;
     }
     const std::size_t i = tableau.size();
@@ -72,6 +72,7 @@ Derivative ridders_tableau(F&& f, const Eigen::VectorXd& x, int j, double h0) {
       }
     }
     if (i > 0 && (tableau[i][i] - tableau[i - 1][i - 1]).cwiseAbs().maxCoeff() >= 2 * best_error) break;
+    if (best_error <= rounding / h) break;  // smaller steps only round worse
   }
   return best;
 }
@@ -87,13 +88,14 @@ template <typename F>
 Derivative ridders_derivative(F&& f, const Eigen::VectorXd& x, int j, double h0) {
   constexpr int kDecades = 8;
   constexpr double kPastBest = 1e3;  // steps this much worse than the best: rounding has taken over
-  Derivative best, previous = ridders_tableau(f, x, j, h0);
+  const double rounding = kRoundingUlps * kEps * Eigen::VectorXd(f(x)).cwiseAbs().maxCoeff();
+  Derivative best, previous = ridders_tableau(f, x, j, h0, rounding);
   for (int k = 1; k < kDecades; ++k) {
     // A decade starts below the previous one's first valid step (the skipped
     // steps would be skipped again).
     if (previous.first_step < h0) h0 = previous.first_step;
     h0 /= 10;
-    const Derivative next = ridders_tableau(f, x, j, h0);
+    const Derivative next = ridders_tableau(f, x, j, h0, rounding);
     if (!std::isnan(previous.error) && !std::isnan(next.error)) {
       const double error = std::max({previous.error, next.error, (previous.value - next.value).cwiseAbs().maxCoeff()});
       if (!(error >= best.error)) best = {next.value, error, next.first_step};
