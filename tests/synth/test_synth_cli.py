@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from conica.cli import main
 
 
@@ -54,3 +56,19 @@ def test_demo_refuses_a_folder_that_is_not_a_demo(tmp_path, capsys):
     assert code != 0
     assert "not empty" in capsys.readouterr().err
     assert [p.name for p in out.iterdir()] == ["thesis.tex"]
+
+
+def test_demo_renders_calibrates_and_compares(tmp_path, capsys):
+    pytest.importorskip("conica.calib.calibrate")
+    out = tmp_path / "demo"
+    assert main(["demo", "--out", str(out), "--frames", "6"]) == 0
+    printed = capsys.readouterr().out
+    for name in ("fu", "fv", "u0", "v0", "alpha", "beta"):
+        assert any(line.split()[:1] == [name] for line in printed.splitlines()), name
+    assert "error/stddev" in printed and "projection error against the true lens" in printed
+    assert sorted(p.name for p in out.iterdir()) == [".conica-demo", "calibration", "images", "report.txt"]
+    assert (out / "calibration" / "camera.yaml").is_file()
+    assert (out / "report.txt").read_text().strip() == printed.strip()
+    # a second run may replace its own folder
+    assert main(["demo", "--out", str(out), "--frames", "3"]) == 0
+    assert len(list((out / "images").glob("img_*.png"))) == 3

@@ -21,6 +21,8 @@ from pathlib import Path
 from typing import Callable, List, Optional, TextIO
 
 from ..accuracy import projection_error
+from ..calib.calibrate import calibrate
+from ..calib.result import CalibrationResult
 from .dataset import DEFAULT_BOARD, render_dataset
 from .folder import new_folder
 from .presets import preset
@@ -40,20 +42,14 @@ def is_demo_folder(path: Path) -> bool:
 @dataclass
 class DemoResult:
     truth: Truth
-    calibration: Optional[object]  #: the calibration result, None where conica.calib is not available
-    projection_rms_px: Optional[float] = None
-    projection_max_px: Optional[float] = None
-    covered_angle_deg: Optional[float] = None  #: the field of view the projection error is taken over
+    calibration: CalibrationResult
+    projection_rms_px: float
+    projection_max_px: float
+    covered_angle_deg: float  #: the field of view the projection error is taken over
     report: str = ""
 
 
-def _truth_lines(truth: Truth) -> List[str]:
-    cam = truth.camera
-    return [f"true {cam.model} camera, {cam.size[0]} x {cam.size[1]}:"] + [
-        f"  {name:<6} {value:12.6f}" for name, value in cam.params_dict().items()]
-
-
-def _comparison_lines(truth: Truth, result, rms: float, worst: float, angle: float) -> List[str]:
+def _comparison_lines(truth: Truth, result: CalibrationResult, rms: float, worst: float, angle: float) -> List[str]:
     lines = [f"{'param':<6} {'true':>12} {'estimate':>12} {'error':>11} {'stddev':>10} {'error/stddev':>13}"]
     for name, true_value in truth.camera.params_dict().items():
         est = float(result.camera.params_dict()[name])
@@ -70,24 +66,17 @@ def _comparison_lines(truth: Truth, result, rms: float, worst: float, angle: flo
     return lines
 
 
-def _calibrate_function():
-    """``conica.calib.calibrate.calibrate`` where it is available, else None."""
-    try:
-        from ..calib.calibrate import calibrate
-    except ImportError:
-        return None
-    return calibrate
-
-
-def run_demo(out="conica-demo", frames: int = 30, seed: int = 0, model: str = "eucm",
-             stream: TextIO = sys.stdout, progress: Optional[Callable[[int, int], None]] = None) -> DemoResult:
+def run_demo(out="conica-demo", frames: int = 30, seed: int = 0, stream: Optional[TextIO] = None,
+             progress: Optional[Callable[[int, int], None]] = None) -> DemoResult:
     """Renders ``frames`` images through the 185 deg fisheye preset into
-    ``out/images``, calibrates them with ``model`` into ``out/calibration``,
+    ``out/images``, calibrates them with its model (EUCM) into ``out/calibration``,
     and prints each parameter's true value, estimate, error, reported
     standard deviation and their ratio, the RMS residual and the projection
     error against the true lens over the covered field of view (also written
-    to ``out/report.txt``). Returns what it printed, as a :class:`DemoResult`."""
+    to ``out/report.txt``) on ``stream`` (default: stdout). Returns the
+    numbers and the text, as a :class:`DemoResult`."""
     lines: List[str] = []
+    stream = stream or sys.stdout
 
     def say(text: str) -> None:
         lines.append(text)
@@ -101,24 +90,18 @@ def run_demo(out="conica-demo", frames: int = 30, seed: int = 0, model: str = "e
                                progress=progress)
         say(f"rendered {frames} images of a {DEFAULT_BOARD.cols} x {DEFAULT_BOARD.rows} board through the "
             f"{DEMO_LENS} lens into {out / 'images'} ({time.perf_counter() - start:.1f} s)")
-        result = DemoResult(truth=truth, calibration=None)
-        calibrate = _calibrate_function()
-        if calibrate is None:
-            for line in _truth_lines(truth):
-                say(line)
-            say("calibration is not available in this version of conica (no conica.calib): showing the truth only")
-        else:
-            start = time.perf_counter()
-            images = [tmp / "images" / f.image for f in truth.frames]  # not the folder: it holds truth.json too
-            calibration = calibrate(images, DEFAULT_BOARD, model=model, out=tmp / "calibration", quiet=True,
-                                    use_cache=False)  # no detection cache outside the demo folder
-            say(f"calibrated {model} in {time.perf_counter() - start:.1f} s into {out / 'calibration'}")
-            angle = truth.covered_angle()
-            rms, worst = projection_error(truth.camera, calibration.camera, max_angle=angle)
-            for line in _comparison_lines(truth, calibration, rms, worst, angle):
-                say(line)
-            result = DemoResult(truth=truth, calibration=calibration, projection_rms_px=rms,
-                                projection_max_px=worst, covered_angle_deg=math.degrees(angle))
+        start = time.perf_counter()
+        images = [tmp / "images" / f.image for f in truth.frames]  # not the folder: it holds truth.json too
+        model = truth.camera.model
+        calibration = calibrate(images, DEFAULT_BOARD, model=model, out=tmp / "calibration", quiet=True,
+                                use_cache=False)  # no detection cache outside the demo folder
+        say(f"calibrated {model} in {time.perf_counter() - start:.1f} s into {out / 'calibration'}")
+        angle = truth.covered_angle()
+        rms, worst = projection_error(truth.camera, calibration.camera, max_angle=angle)
+        for line in _comparison_lines(truth, calibration, rms, worst, angle):
+            say(line)
+        result = DemoResult(truth=truth, calibration=calibration, projection_rms_px=rms,
+                            projection_max_px=worst, covered_angle_deg=math.degrees(angle))
         (tmp / "report.txt").write_text("\n".join(lines) + "\n", encoding="utf-8")
     result.report = "\n".join(lines)
     return result

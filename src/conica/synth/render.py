@@ -1,9 +1,9 @@
 """Rendering a checkerboard through a camera model, by ray casting.
 
-Each pixel is split into ``supersample x supersample`` sub-pixels on a
-regular grid (for s = 3, sub-pixel centres at offsets -1/3, 0, +1/3 from the
-pixel centre; the pixel centre is at integer coordinates, docs/conventions.md).
-Every sub-pixel is unprojected through the true model in one batch call, its
+Each pixel (its centre at integer coordinates, docs/conventions.md) is split
+into ``supersample x supersample`` sub-pixels, one in each cell of an s x s
+split of the pixel, staggered so that no two share an offset along either
+axis (:func:`subpixel_offsets`). Every sub-pixel is unprojected through the true model in one batch call, its
 ray meets the board plane, and the board's colour there
 (:meth:`conica.Checkerboard.is_black`, a white margin of one square around the
 pattern, a mid-grey background beyond) is averaged over the pixel: a box
