@@ -143,6 +143,8 @@ def table_two(r: Dict[str, object]) -> List[str]:
         lines.append(f"| {row['model']} | {row['n_params']} | {sx:.3f} | {sy:.3f} | {row['rms_px']:.3f} | "
                      f"{_num(row['cv_rms_px'], '.3f')} | {row['solve_s']:.3f} |")
     n = len(r["obs"].frames)
+    scored = [row for row in r["rows"] if row.get("cv_rms_px") is not None]
+    best = min(scored, key=lambda row: row["cv_rms_px"])["model"] if scored else None
     for name, res, model in (("cv2.fisheye.calibrate", r["fisheye"], "KB4"),
                              ("cv2.omnidir.calibrate", r["omnidir"], "UCM-D without k3")):
         if "error" in res:
@@ -150,6 +152,8 @@ def table_two(r: Dict[str, object]) -> List[str]:
         else:
             lines.append(f"| {name} ({model}) | | | | {res['rms_px']:.3f} (all corners, {res['frames']} of {n} "
                          f"frames) | | {res['time_s']:.3f} |")
+    if best is not None:
+        lines += ["", f"Lowest cross-validated RMS: `{best}`."]
     return lines + [""]
 
 

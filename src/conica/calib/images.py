@@ -16,6 +16,8 @@ from typing import List, Sequence, Tuple, Union
 import cv2
 import numpy as np
 
+from .corners_io import CORNER_SUFFIXES
+
 __all__ = ["IMAGE_SUFFIXES", "ImageReadError", "decode_gray", "read_gray", "list_inputs"]
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".pgm", ".ppm", ".pnm", ".bmp", ".tif", ".tiff")
@@ -65,8 +67,6 @@ def list_inputs(inputs: Sequence[Union[str, os.PathLike]]) -> List[Path]:
     """The files named by ``inputs``: files as given, folders expanded to the
     image and corner files directly inside them, sorted by name. A name that
     does not exist raises FileNotFoundError."""
-    from .corners_io import CORNER_SUFFIXES
-
     files: List[Path] = []
     for item in inputs:
         p = Path(item)

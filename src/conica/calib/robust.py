@@ -23,7 +23,7 @@ variance, see ``conica/calib/solve.hpp``).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Dict, Sequence
+from typing import Dict, Optional, Sequence
 
 import numpy as np
 
@@ -69,7 +69,7 @@ def _subset(obs: Observations, use: np.ndarray, inliers: list) -> Observations:
 
 
 def robust_solve(camera: CameraModel, poses: np.ndarray, obs: Observations, *, fixed: Sequence[str] = (),
-                 inliers: list = None, max_iterations: int = 100, threads: int = 2) -> RobustFit:
+                 inliers: Optional[list] = None, max_iterations: int = 100, threads: int = 2) -> RobustFit:
     """See the module text. ``inliers`` (per frame, bool per corner) gives a
     starting classification (default: all corners in); raises CommandError
     when fewer than 3 frames survive."""
