@@ -207,3 +207,20 @@ def test_failed_save_keeps_the_old_file(tmp_path, monkeypatch):
     monkeypatch.undo()
     assert old.read_text() == EUCM_FILE
     assert [p.name for p in tmp_path.iterdir()] == ["existing.yaml"]
+
+
+def test_save_gives_a_new_file_the_mode_a_plain_open_would(tmp_path):
+    # mkstemp alone would leave the camera file readable by its owner only (0600).
+    plain = tmp_path / "plain.txt"
+    plain.write_text("x")
+    path = tmp_path / "camera.yaml"
+    conica.EUCM(fu=300, fv=300, u0=320, v0=240, alpha=0.6, beta=1.0, size=(640, 480)).save(path)
+    assert path.stat().st_mode & 0o777 == plain.stat().st_mode & 0o777
+
+
+def test_save_keeps_the_mode_of_the_file_it_replaces(tmp_path):
+    path = tmp_path / "camera.yaml"
+    path.write_text("old")
+    os.chmod(path, 0o640)
+    conica.EUCM(fu=300, fv=300, u0=320, v0=240, alpha=0.6, beta=1.0, size=(640, 480)).save(path)
+    assert path.stat().st_mode & 0o777 == 0o640
