@@ -16,9 +16,11 @@ from calib_synthetic import lens_observations
 from conica import Checkerboard
 from conica.calib.calibrate import calibrate
 from conica.calib.corners_io import read_corners_json
+from conica.calib import output
 from conica.calib.output import frame_table, summary
 from conica.calib.poses import transform
 from conica.camera_file import load_with_extra
+from conica.errors import CommandError
 
 BOARD = Checkerboard(9, 6, 0.04)
 
@@ -80,3 +82,21 @@ def test_console_tables_list_every_frame_and_parameter(written):
     for name in conica.EUCM.param_names:
         assert f"  {name} " in text
     assert "sigma_x" in text and "outliers: 1 corners" in text
+
+
+def test_a_failed_write_leaves_the_folder_as_it_was(written, tmp_path, monkeypatch):
+    _, result, obs = written
+    out = tmp_path / "again"
+    out.mkdir()
+    (out / "camera.yaml").write_text("old camera\n")
+    (out / "residuals.csv").write_text("old residuals\n")
+
+    def disk_full(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(output, "save", disk_full)
+    with pytest.raises(CommandError, match="No space left on device"):
+        output.write_results(result, obs, out, force=True)
+    assert (out / "camera.yaml").read_text() == "old camera\n"
+    assert (out / "residuals.csv").read_text() == "old residuals\n"
+    assert sorted(p.name for p in out.iterdir()) == ["camera.yaml", "residuals.csv"]

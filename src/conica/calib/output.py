@@ -9,8 +9,9 @@ inlier, outlier, invalid (does not project), frame-rejected.
 ``DIR/corners.json``: the corners (conica's corner file), so the same data
 can be solved again with another model without detection.
 
-Every file is written atomically, camera.yaml last: when it exists, the
-others are complete.
+The files are written into a temporary folder inside DIR, then renamed
+into place, camera.yaml last: a failed write changes nothing, and when
+camera.yaml is there the others are complete.
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ import csv
 import datetime
 import io
 import os
+import shutil
+import tempfile
 from pathlib import Path
 from typing import Union
 
@@ -63,19 +66,31 @@ def _residuals_csv(result: CalibrationResult) -> str:
 
 def write_results(result: CalibrationResult, obs: Observations, out: Union[str, os.PathLike],
                   force: bool = False) -> None:
-    """Writes camera.yaml, residuals.csv and corners.json into ``out`` (created if needed)."""
+    """Writes camera.yaml, residuals.csv and corners.json into ``out`` (created if needed).
+
+    All three are written into a temporary folder inside ``out`` first and
+    then renamed into place, camera.yaml last: a failure while writing
+    leaves the folder as it was."""
     out = Path(out)
     camera_path = out / "camera.yaml"
     if camera_path.exists() and not force:
         raise CommandError(f"{camera_path} exists; use --force to overwrite it")
     try:
         out.mkdir(parents=True, exist_ok=True)
-        write_text_atomic(out / "residuals.csv", _residuals_csv(result))
-        write_corners_json(obs, out / "corners.json")
-        save(result.camera, camera_path, stddev={k: float(v) for k, v in result.stddev.items()},
-             calibration=calibration_block(result))
+        staging = Path(tempfile.mkdtemp(prefix=".conica-calibrate-", dir=out))
     except OSError as e:
         raise CommandError(f"{out}: cannot write the results ({e.strerror})") from None
+    try:
+        write_text_atomic(staging / "residuals.csv", _residuals_csv(result))
+        write_corners_json(obs, staging / "corners.json")
+        save(result.camera, staging / "camera.yaml", stddev={k: float(v) for k, v in result.stddev.items()},
+             calibration=calibration_block(result))
+        for name in ("residuals.csv", "corners.json", "camera.yaml"):
+            os.replace(staging / name, out / name)
+    except OSError as e:
+        raise CommandError(f"{out}: cannot write the results ({e.strerror})") from None
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
 
 
 def frame_table(result: CalibrationResult) -> str:
