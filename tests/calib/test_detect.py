@@ -75,6 +75,19 @@ def test_sector_detector_when_the_classic_one_fails(monkeypatch):
     assert_close_to_truth(det.corners_px, truth)
 
 
+def test_small_squares_take_the_sector_detectors_corners():
+    # 1 m away the corners are 12 px apart, under SB_BELOW_SPACING_PX.
+    truth, image = shot("pinhole", 10.0, distance=1.0)
+    det = detect_checkerboard(image, BOARD)
+    assert det is not None and det.method == "sb"
+    assert_close_to_truth(det.corners_px, truth)
+
+
+def test_large_squares_take_the_classic_corners():
+    _, image = shot("pinhole", 10.0)
+    assert detect_checkerboard(image, BOARD).method == "classic"
+
+
 def test_no_board_in_the_image():
     blank = np.full((240, 320), 128, np.uint8)
     assert detect_checkerboard(blank, BOARD) is None
