@@ -1,12 +1,9 @@
 """Fixtures of the calibration tests: the detection cache in a temporary
-folder (never the user's), the ``slow`` marker, and the shared real data for
-module-scoped fixtures."""
+folder (never the user's) and the ``slow`` marker."""
 
 from __future__ import annotations
 
 import os
-from pathlib import Path
-from typing import Optional
 
 import pytest
 
@@ -25,10 +22,3 @@ def _private_detection_cache(tmp_path_factory):
         del os.environ["CONICA_CACHE_DIR"]
     else:
         os.environ["CONICA_CACHE_DIR"] = old
-
-
-def shared_data() -> Optional[Path]:
-    """``../shared/data`` beside the repository (or ``$CONICA_DATA``), or None."""
-    env = os.environ.get("CONICA_DATA")
-    path = Path(env) if env else Path(__file__).resolve().parents[3] / "shared" / "data"
-    return path if path.is_dir() else None

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import shared_data
+from calib_data import shared_data
 from conica import Checkerboard
 from conica.calib.corners_io import (CornerFileError, read_corner_files, read_corners_json, read_dsc,
                                      write_corners_json)

@@ -75,12 +75,17 @@ def test_sector_detector_when_the_classic_one_fails(monkeypatch):
     assert_close_to_truth(det.corners_px, truth)
 
 
-def test_small_squares_take_the_sector_detectors_corners():
-    # 1 m away the corners are 12 px apart, under SB_BELOW_SPACING_PX.
-    truth, image = shot("pinhole", 10.0, distance=1.0)
+#: Corners 8.5 px apart: both detectors lose accuracy (measured here: SB
+#: 0.16 px mean, classic + cornerSubPix 0.30 px).
+SMALL_MEAN_TOL_PX = 0.2
+
+
+def test_tiny_squares_take_the_sector_detectors_corners():
+    # 1.4 m away the corners are 8.5 px apart, under SB_BELOW_SPACING_PX.
+    truth, image = shot("pinhole", 10.0, distance=1.4)
     det = detect_checkerboard(image, BOARD)
     assert det is not None and det.method == "sb"
-    assert_close_to_truth(det.corners_px, truth)
+    assert np.linalg.norm(det.corners_px - truth, axis=1).mean() < SMALL_MEAN_TOL_PX
 
 
 def test_large_squares_take_the_classic_corners():

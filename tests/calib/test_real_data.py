@@ -11,7 +11,7 @@ import cv2
 import numpy as np
 import pytest
 
-from conftest import shared_data
+from calib_data import shared_data
 from conica import Checkerboard
 from conica.calib.calibrate import calibrate_observations, load_observations
 

@@ -8,8 +8,8 @@ corners the classic detector with a window scaled to the squares is as
 accurate as SB through a normal lens (0.037 against 0.040 px mean error)
 and nearly three times more accurate through a 185° fisheye (0.037 against
 0.103 px), finds more boards in our real fisheye sets, and takes 0.02 s an
-image against SB's 0.1-0.6 s. Where the squares are small (corners closer
-than ``SB_BELOW_SPACING_PX``) cornerSubPix's window is too small to be
+image against SB's 0.1-0.6 s. Where the squares are tiny (corners closer
+than ``SB_BELOW_SPACING_PX``) cornerSubPix's 5 x 5 px window is no longer
 accurate and SB's corners are used when it finds the board: on
 mei_parabolic_omni this cut the outliers from 64 to 3 of 480 corners, and it
 changes nothing on the sets with larger squares. The grid is then given the
@@ -30,7 +30,7 @@ from .orient import label_grid
 __all__ = ["DETECTOR_VERSION", "Detection", "detect_checkerboard"]
 
 #: Part of every cache key: change it whenever detection results could change.
-DETECTOR_VERSION = "checkerboard-3"
+DETECTOR_VERSION = "checkerboard-4"
 
 SB_FLAGS = cv2.CALIB_CB_EXHAUSTIVE | cv2.CALIB_CB_ACCURACY
 CLASSIC_FLAGS = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE
@@ -40,8 +40,8 @@ SUBPIX_CRITERIA = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 50, 1e-3)
 #: that the window never reaches the next corner; clamped to [2, 11] px.
 SUBPIX_WINDOW_FRACTION = 0.3
 #: Below this shortest corner spacing (px) SB's corners are preferred
-#: (measured: 12-16 px best on the real sets, docs/calibration.md).
-SB_BELOW_SPACING_PX = 16.0
+#: (measured on real and rendered images, docs/calibration.md).
+SB_BELOW_SPACING_PX = 9.0
 
 
 @dataclass(frozen=True)
