@@ -7,9 +7,11 @@ import tempfile
 from pathlib import Path
 from typing import Union
 
+__all__ = ["write_bytes_atomic", "write_text_atomic"]
 
-def write_text_atomic(path: Union[str, os.PathLike], text: str) -> None:
-    """Writes ``text`` to ``path`` through a temporary file in the same folder
+
+def write_bytes_atomic(path: Union[str, os.PathLike], data: bytes) -> None:
+    """Writes ``data`` to ``path`` through a temporary file in the same folder
     and an atomic rename, so an interrupted write leaves the old file intact."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
@@ -23,8 +25,8 @@ def write_text_atomic(path: Union[str, os.PathLike], text: str) -> None:
             os.umask(umask)
             mode = 0o666 & ~umask
         os.chmod(tmp, mode)
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
@@ -32,3 +34,8 @@ def write_text_atomic(path: Union[str, os.PathLike], text: str) -> None:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def write_text_atomic(path: Union[str, os.PathLike], text: str) -> None:
+    """:func:`write_bytes_atomic` of ``text`` in UTF-8."""
+    write_bytes_atomic(path, text.encode("utf-8"))

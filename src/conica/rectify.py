@@ -37,7 +37,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, List, Optional, Sequence, Tuple, Union
@@ -45,6 +44,7 @@ from typing import Any, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _core
+from .atomic import write_bytes_atomic
 from .models import CameraModel, MODELS
 
 __all__ = ["View", "PinholeView", "CylindricalView", "EquirectView", "DEFAULT_FOV_DEG", "UndistortResult", "make_view",
@@ -323,20 +323,6 @@ def make_view(kind: str, size: Sequence[int], fov_deg: Optional[float] = None, f
     return _VIEWS[kind](size, fov_deg=fov_deg, focal=focal, yaw_deg=yaw_deg, pitch_deg=pitch_deg, roll_deg=roll_deg)
 
 
-def _write_bytes_atomic(path: Path, data: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 @dataclass
 class UndistortResult:
     written: List[Path]  #: the output images, in input order
@@ -392,7 +378,7 @@ def undistort_files(camera: CameraModel, images: Sequence[Union[str, os.PathLike
         if not ok:
             result.skipped.append((p, "OpenCV could not encode the result as PNG"))
             continue
-        _write_bytes_atomic(target, encoded.tobytes())
+        write_bytes_atomic(target, encoded.tobytes())
         result.written.append(target)
     if created and not result.written:
         out.rmdir()  # leave no trace of a run that did nothing

@@ -15,7 +15,6 @@
 #include <string>
 
 #include "conica/models/detail/intrinsics.hpp"
-#include "conica/models/detail/iterative.hpp"
 #include "conica/models/detail/radial_tangential.hpp"
 #include "conica/models/ucm.hpp"
 #include "conica/types.hpp"
@@ -80,25 +79,15 @@ class UCMD {
   }
 
   bool unproject(const Vec2<Scalar>& uv, Vec3<Scalar>& ray, Mat32<Scalar>* d_ray_d_uv = nullptr) const {
-    const Vec2<Scalar> md = detail::normalized_from_pixel(params_, uv);
-    const double tol = detail::normalized_tolerance<Scalar>(
-        std::max(detail::scalar_part(params_[0]), detail::scalar_part(params_[1])),
-        std::hypot(detail::scalar_part(md[0]), detail::scalar_part(md[1])));
-    Vec2<Scalar> m;
-    Mat22<Scalar> d_md_d_m;
+    Vec2<Scalar> m;  // eq. 7 inverted, then UCM's lift (K = I)
+    Mat22<Scalar> d_m_d_uv;
     Mat32<Scalar> d_ray_d_m;
-    if (!distortion_.undistort(md, m, tol, &d_md_d_m) ||
+    if (!distortion_.undistort_pixel(params_, uv, m, d_ray_d_uv ? &d_m_d_uv : nullptr) ||
         !sphere_.unproject(m, ray, d_ray_d_uv ? &d_ray_d_m : nullptr)) {
       ray.setConstant(detail::quiet_nan<Scalar>());
       return false;
     }
-    if (d_ray_d_uv) {
-      const Mat22<Scalar> d_m_d_md = d_md_d_m.inverse();
-      Mat22<Scalar> d_m_d_uv;
-      d_m_d_uv.col(0) = d_m_d_md.col(0) / params_[0];
-      d_m_d_uv.col(1) = d_m_d_md.col(1) / params_[1];
-      *d_ray_d_uv = d_ray_d_m * d_m_d_uv;
-    }
+    if (d_ray_d_uv) *d_ray_d_uv = d_ray_d_m * d_m_d_uv;
     return true;
   }
 

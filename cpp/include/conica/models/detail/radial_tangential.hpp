@@ -22,6 +22,7 @@
 #include <Eigen/LU>
 
 #include "conica/models/detail/fold.hpp"
+#include "conica/models/detail/intrinsics.hpp"
 #include "conica/models/detail/iterative.hpp"
 #include "conica/types.hpp"
 
@@ -79,6 +80,24 @@ class RadialTangential {
       (*d_md_d_coeffs)(1, 7) = T(2) * x * y;
     }
     return md;
+  }
+
+  /// m on the normalised plane of pixel uv: K^-1 (eq. 2), then `undistort` to
+  /// kUnprojectTolerancePx; and, when asked, dm/duv by the inverse function
+  /// theorem. `params` are the model's (fu fv u0 v0 first).
+  template <int N>
+  bool undistort_pixel(const VecN<S, N>& params, const Vec2<S>& uv, Vec2<S>& m, Mat22<S>* d_m_d_uv) const {
+    const Vec2<S> md = normalized_from_pixel(params, uv);
+    const double tol = normalized_tolerance<S>(std::max(scalar_part(params[0]), scalar_part(params[1])),
+                                               std::hypot(scalar_part(md[0]), scalar_part(md[1])));
+    Mat22<S> d_md_d_m;
+    if (!undistort(md, m, tol, &d_md_d_m)) return false;
+    if (d_m_d_uv) {
+      const Mat22<S> d_m_d_md = d_md_d_m.inverse();
+      d_m_d_uv->col(0) = d_m_d_md.col(0) / params[0];
+      d_m_d_uv->col(1) = d_m_d_md.col(1) / params[1];
+    }
+    return true;
   }
 
   /// Inverts `distort`: first the radial part alone, r D(r) = |md|, by the
