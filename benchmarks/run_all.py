@@ -45,6 +45,7 @@ SECTIONS = [
     Section("Camera models", "run_models.py"),
     Section("Calibration solve", "bench_solver.py"),
     Section("Rectification", "bench_rectify.py"),
+    Section("Synthetic rendering", "bench_render.py"),
 ]
 
 HEADER = """# Benchmarks
