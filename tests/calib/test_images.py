@@ -53,3 +53,16 @@ def test_list_inputs_expands_folders_and_rejects_missing_names(tmp_path):
     assert [p.name for p in list_inputs([tmp_path])] == ["a.JPG", "b.png"]
     with pytest.raises(FileNotFoundError, match="nowhere"):
         list_inputs([tmp_path / "nowhere"])
+
+
+def test_a_folder_of_images_leaves_other_json_beside_them_alone(tmp_path):
+    # A `conica synth` folder: images and truth.json. The JSON is not a corner file.
+    for name in ("img_000.png", "img_001.png", "truth.json"):
+        (tmp_path / name).write_bytes(b"")
+    assert [p.name for p in list_inputs([tmp_path])] == ["img_000.png", "img_001.png"]
+
+
+def test_a_folder_without_images_gives_its_corner_files(tmp_path):
+    for name in ("a.json", "b.orpc", "notes.txt"):
+        (tmp_path / name).write_bytes(b"")
+    assert [p.name for p in list_inputs([tmp_path])] == ["a.json", "b.orpc"]

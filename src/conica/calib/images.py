@@ -64,15 +64,18 @@ def read_gray(path: Union[str, os.PathLike]) -> Tuple[np.ndarray, bytes]:
 
 
 def list_inputs(inputs: Sequence[Union[str, os.PathLike]]) -> List[Path]:
-    """The files named by ``inputs``: files as given, folders expanded to the
-    image and corner files directly inside them, sorted by name. A name that
-    does not exist raises FileNotFoundError."""
+    """The files named by ``inputs``: files as given; a folder expanded to the
+    images directly inside it or, where it holds none, to its corner files
+    (so other JSON beside the images, such as a ``conica synth`` truth.json,
+    is left alone), sorted by name. A name that does not exist raises
+    FileNotFoundError."""
     files: List[Path] = []
     for item in inputs:
         p = Path(item)
         if p.is_dir():
-            files.extend(sorted(f for f in p.iterdir()
-                                if f.is_file() and f.suffix.lower() in IMAGE_SUFFIXES + CORNER_SUFFIXES))
+            inside = sorted(f for f in p.iterdir() if f.is_file())
+            images = [f for f in inside if f.suffix.lower() in IMAGE_SUFFIXES]
+            files.extend(images or [f for f in inside if f.suffix.lower() in CORNER_SUFFIXES])
         elif p.exists():
             files.append(p)
         else:
