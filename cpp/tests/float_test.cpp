@@ -36,7 +36,7 @@ TYPED_TEST_SUITE(FloatModels, FloatModelTypes, ModelName);
 
 TYPED_TEST(FloatModels, RoundTripOverTheImage) {
   using Model = TypeParam;
-  using ModelD = ModelWith<Model, double>;
+  using ModelD = WithScalar<Model, double>;
   for (const Sample& s : SamplesOf<Model>::get()) {
     const Model cam = make_model<Model>(s);
     const ModelD reference = make_model<ModelD>(s);

@@ -41,7 +41,7 @@ TYPED_TEST_SUITE(JetJacobian, ModelTypes, ModelName);
 TYPED_TEST(JetJacobian, DuvDXMatchesAutomaticDifferentiation) {
   using Model = TypeParam;
   using J = ceres::Jet<double, 3>;
-  using JetModel = ModelWith<Model, J>;
+  using JetModel = WithScalar<Model, J>;
   for (const Sample& s : SamplesOf<Model>::get()) {
     const Model cam = make_model<Model>(s);
     const JetModel jet_cam(jet_params<JetModel>(cam.params(), false));
@@ -66,7 +66,7 @@ TYPED_TEST(JetJacobian, DuvDParamsMatchesAutomaticDifferentiation) {
   using Model = TypeParam;
   constexpr int N = Model::kNumParams;
   using J = ceres::Jet<double, N>;
-  using JetModel = ModelWith<Model, J>;
+  using JetModel = WithScalar<Model, J>;
   for (const Sample& s : SamplesOf<Model>::get()) {
     const Model cam = make_model<Model>(s);
     const JetModel jet_cam(jet_params<JetModel>(cam.params(), true));
@@ -90,7 +90,7 @@ TYPED_TEST(JetJacobian, DuvDParamsMatchesAutomaticDifferentiation) {
 TYPED_TEST(JetJacobian, DrayDuvMatchesAutomaticDifferentiation) {
   using Model = TypeParam;
   using J = ceres::Jet<double, 2>;
-  using JetModel = ModelWith<Model, J>;
+  using JetModel = WithScalar<Model, J>;
   for (const Sample& s : SamplesOf<Model>::get()) {
     const Model cam = make_model<Model>(s);
     const JetModel jet_cam(jet_params<JetModel>(cam.params(), false));

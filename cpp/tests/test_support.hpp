@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "conica/conica.hpp"
+#include "typed_models.hpp"
 #include "model_samples.hpp"
 
 namespace conica_test {
@@ -24,26 +25,11 @@ namespace conica_test {
 using Vec2d = Eigen::Vector2d;
 using Vec3d = Eigen::Vector3d;
 
-/// Every registered model, double precision: the typed suites run over it.
-using ModelTypes = conica::Models::Apply<::testing::Types, double>;
+using conica_test::ModelTypes;
 
-/// Typed-test names from the registry ("eucm", "ucm", ...).
-struct ModelName {
-  template <typename Model>
-  static std::string GetName(int) {
-    return Model::kName;
-  }
-};
+using conica_test::ModelName;
 
-/// ModelWith<EUCM<double>, Jet> is EUCM<Jet>: the same model on another scalar.
-template <typename Model, typename S>
-struct Rebind;
-template <template <typename> class ModelT, typename T, typename S>
-struct Rebind<ModelT<T>, S> {
-  using type = ModelT<S>;
-};
-template <typename Model, typename S>
-using ModelWith = typename Rebind<Model, S>::type;
+using conica::WithScalar;
 
 /// The parameters of a sample in the scalar type of Model.
 template <typename Model>

@@ -57,6 +57,17 @@ using Models = ModelList<            //
     Entry<KannalaBrandt4, 5>,        //
     Entry<Pinhole, 6>>;
 
+/// The same model on another scalar: WithScalar<EUCM<double>, ceres::Jet<...>>
+/// is EUCM<ceres::Jet<...>>.
+template <typename Model, typename S>
+struct RebindScalar;
+template <template <typename> class ModelT, typename T, typename S>
+struct RebindScalar<ModelT<T>, S> {
+  using type = ModelT<S>;
+};
+template <typename Model, typename S>
+using WithScalar = typename RebindScalar<Model, S>::type;
+
 /// Any registered camera; dispatch with std::visit at API boundaries, and
 /// call the model templates directly in inner loops.
 template <typename Scalar = double>

@@ -8,28 +8,15 @@
 #include <vector>
 
 #include "conica/conica.hpp"
+#include "../typed_models.hpp"
 
 namespace conica_calib_test {
 
-/// Every registered model, double precision.
-using ModelTypes = conica::Models::Apply<::testing::Types, double>;
+using conica_test::ModelTypes;
 
-struct ModelName {
-  template <typename Model>
-  static std::string GetName(int) {
-    return Model::kName;
-  }
-};
+using conica_test::ModelName;
 
-/// WithScalar<EUCM<double>, Jet> is EUCM<Jet>.
-template <typename Model, typename S>
-struct Rebind;
-template <template <typename> class ModelT, typename T, typename S>
-struct Rebind<ModelT<T>, S> {
-  using type = ModelT<S>;
-};
-template <typename Model, typename S>
-using WithScalar = typename Rebind<Model, S>::type;
+using conica::WithScalar;
 
 template <typename Camera>
 typename Camera::Params to_params(const std::vector<double>& v) {
