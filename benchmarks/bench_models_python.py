@@ -5,8 +5,11 @@ whose pixels fall inside the image are projected, and their pixels
 unprojected, by conica and by a peer: pycolmap's EUCM (``img_from_cam``,
 ``cam_from_img``), OpenCV's ``omnidir`` (UCM, UCM-D), ``fisheye`` (KB4) and
 ``projectPoints`` / ``undistortPoints`` (pinhole). All calls run in the same
-process on the same arrays, one thread each; a call's time is the median CPU
-time of several repeats after one warm-up. The outputs are compared, so that a row
+process on the same arrays; a call's time is the median wall time of several
+repeats after one warm-up, what the caller waits. conica splits batches this
+large across the cores (pycolmap and OpenCV's calls run on one thread), so
+the table also gives conica's time on one core (the same call in chunks of
+2^14 points, below the size at which it starts threads). The outputs are compared, so that a row
 only counts if both sides computed the same thing.
 
 Run it alone to print the table; run_models.py writes it to docs/benchmarks.md.
@@ -76,6 +79,7 @@ class Row:
     unit: str
     tolerance: float
     target_speedup: Optional[float] = None
+    conica_one_core_ns: Optional[float] = None  # the same call in chunks that run on one thread
 
     @property
     def agrees(self) -> bool:
@@ -117,16 +121,22 @@ def make_workload(cam: conica.CameraModel, n: int, rng: np.random.Generator) -> 
 
 
 def time_ns_per_point(call: Callable[[], object], n: int, repeats: int) -> float:
-    """Median CPU time of the process per point, in ns: like Google Benchmark's
-    CPU time, it leaves out the time other processes on a shared machine take.
-    Every call timed here runs on this one thread."""
+    """Median wall time of the call per point, in ns."""
     call()  # warm-up: first-touch of caches and lazily bound code
     times = []
     for _ in range(repeats):
-        start = time.process_time()
+        start = time.perf_counter()
         call()
-        times.append(time.process_time() - start)
+        times.append(time.perf_counter() - start)
     return statistics.median(times) * 1e9 / n
+
+
+ONE_CORE_CHUNK = 1 << 14  # below conica's threading threshold (2^15 rows per thread)
+
+
+def on_one_core(method: Callable, data: np.ndarray) -> Callable[[], object]:
+    """The batch call `method(data)` made in chunks small enough to run on one thread."""
+    return lambda: [method(data[s:s + ONE_CORE_CHUNK]) for s in range(0, len(data), ONE_CORE_CHUNK)]
 
 
 def rays_from_normalized(xy: np.ndarray) -> np.ndarray:
@@ -160,12 +170,14 @@ def compare_eucm(cam, w: Workload, repeats: int) -> List[Row]:
         Row("eucm", "project", peer + " img_from_cam",
             time_ns_per_point(lambda: cam.project(w.points), n, repeats),
             time_ns_per_point(lambda: colmap.img_from_cam(w.points), n, repeats),
-            pixel_difference(uv_conica, uv_peer), "px", PIXEL_TOLERANCE, EUCM_SPEEDUP_TARGET),
+            pixel_difference(uv_conica, uv_peer), "px", PIXEL_TOLERANCE, EUCM_SPEEDUP_TARGET,
+            time_ns_per_point(on_one_core(cam.project, w.points), n, repeats)),
         Row("eucm", "unproject", peer + " cam_from_img",
             time_ns_per_point(lambda: cam.unproject(w.pixels), n, repeats),
             time_ns_per_point(lambda: colmap.cam_from_img(w.pixels), n, repeats),
             ray_difference(rays_conica, rays_from_normalized(colmap.cam_from_img(w.pixels))), "rad",
-            RAY_TOLERANCE_RAD, EUCM_SPEEDUP_TARGET),
+            RAY_TOLERANCE_RAD, EUCM_SPEEDUP_TARGET,
+            time_ns_per_point(on_one_core(cam.unproject, w.pixels), n, repeats)),
     ]
 
 

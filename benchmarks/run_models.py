@@ -125,23 +125,30 @@ def python_tables(rows: List[peers.Row], portable: CppRun, n_points: int) -> Lis
         f"`benchmarks/bench_models_python.py`: {n_points:,} points per camera (the cameras above, except "
         "`ds`: neither pycolmap nor OpenCV has Double Sphere), in front of the camera within "
         f"{peers.np.degrees(peers.MAX_RAY_ANGLE_RAD):.0f}° of the axis and with pixels inside the image; "
-        f"CPU time in ns per point, median of {peers.REPEATS} calls after a warm-up, all in one process, "
-        "one thread. "
-        "conica's times are the public API (`cam.project`, `cam.unproject`), output allocation included.",
+        f"wall time in ns per point, median of {peers.REPEATS} calls after a warm-up, all in one process. "
+        "conica's times are the public API (`cam.project`, `cam.unproject`), output allocation included; "
+        "conica splits batches this large across the cores, while pycolmap's and OpenCV's calls use one "
+        "thread, so \"conica, one core\" gives the same call in chunks of "
+        f"{peers.ONE_CORE_CHUNK} points (below the size at which it starts threads) where a target is set.",
         "",
         f"- Python {v['python']}, numpy {v['numpy']}, OpenCV {v['opencv']} (opencv-contrib-python-headless), "
         f"pycolmap {v['pycolmap']}, conica {v['conica']} (its `_core` as built by `pip install .`)",
         "",
-        "| model | operation | conica | C++ loop | peer | peer | peer / conica | max difference | target | result |",
-        "|---|---|---:|---:|---|---:|---:|---:|---|---|",
+        "| model | operation | conica | conica, one core | C++ loop | peer | peer | peer / conica "
+        "| peer / conica, one core | max difference | target | result |",
+        "|---|---|---:|---:|---:|---|---:|---:|---:|---:|---|---|",
     ]
     for r in rows:
         cpp_op = "project_jacobians" if r.operation == "project + Jacobians" else r.operation
         target = "" if r.target_speedup is None else f"≥ {r.target_speedup:g}x"
         diff = f"{r.max_difference:.1e} {r.unit}" + ("" if r.agrees else " (differs)")
+        one_core = "" if r.conica_one_core_ns is None else ns(r.conica_one_core_ns)
+        one_core_speedup = "" if r.conica_one_core_ns is None else f"{r.peer_ns / r.conica_one_core_ns:.2f}x"
         lines.append(
-            f"| `{r.model}` | {r.operation} | {ns(r.conica_ns)} | {ns(portable.timings.get((cpp_op, r.model)))} "
-            f"| {r.peer} | {ns(r.peer_ns)} | {r.speedup:.2f}x | {diff} | {target} | {verdict(r.passed)} |")
+            f"| `{r.model}` | {r.operation} | {ns(r.conica_ns)} | {one_core} "
+            f"| {ns(portable.timings.get((cpp_op, r.model)))} "
+            f"| {r.peer} | {ns(r.peer_ns)} | {r.speedup:.2f}x | {one_core_speedup} | {diff} | {target} "
+            f"| {verdict(r.passed)} |")
     lines += [
         "",
         "- \"peer / conica\" above 1 means conica is faster. A row counts only where the outputs agree "
