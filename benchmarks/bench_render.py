@@ -20,7 +20,6 @@ import argparse
 import time
 from pathlib import Path
 
-
 from conica.synth import DEFAULT_BOARD, PRESETS, Renderer, preset, render_board, sample_poses
 
 
