@@ -323,6 +323,10 @@ def make_view(kind: str, size: Sequence[int], fov_deg: Optional[float] = None, f
     return _VIEWS[kind](size, fov_deg=fov_deg, focal=focal, yaw_deg=yaw_deg, pitch_deg=pitch_deg, roll_deg=roll_deg)
 
 
+#: The virtual pinhole camera that `undistort_files` writes beside its images.
+VIRTUAL_CAMERA_FILE = "camera.yaml"
+
+
 @dataclass
 class UndistortResult:
     written: List[Path]  #: the output images, in input order
@@ -333,6 +337,11 @@ def undistort_files(camera: CameraModel, images: Sequence[Union[str, os.PathLike
                     out_dir: Union[str, os.PathLike], force: bool = False) -> UndistortResult:
     """Re-renders image files of ``camera`` as ``view`` into ``out_dir``, as
     PNG files named after the inputs (``left/0001.jpg`` -> ``0001.png``).
+
+    For a pinhole view it also writes ``out_dir/camera.yaml``: the virtual
+    camera (a distortion-free ``pinhole``) with a ``virtual_view`` block
+    giving the source model and ``R_source_from_virtual``, so features found
+    in the output images can be used with the source camera's poses.
 
     Checks every output name before writing any: two inputs with one name,
     or (without ``force``) an existing output, raise ValueError and nothing is
@@ -345,13 +354,16 @@ def undistort_files(camera: CameraModel, images: Sequence[Union[str, os.PathLike
     paths = [Path(p) for p in images]
     out = Path(out_dir)
     targets = [out / (p.stem + ".png") for p in paths]
+    camera_file = out / VIRTUAL_CAMERA_FILE if isinstance(view, PinholeView) else None
     seen: dict = {}
     for p, target in zip(paths, targets):
         if target in seen:
             raise ValueError(f"{seen[target]} and {p} would both be written to {target}")
         seen[target] = p
+    if camera_file is not None and camera_file in seen:
+        raise ValueError(f"{seen[camera_file]} would be written over the virtual camera file {camera_file}")
     if not force:
-        existing = [str(t) for t in targets if t.exists()]
+        existing = [str(t) for t in targets + ([camera_file] if camera_file else []) if t.exists()]
         if existing:
             what = f"{existing[0]} and {len(existing) - 1} more outputs already exist" if len(existing) > 1 \
                 else f"{existing[0]} already exists"
@@ -382,4 +394,10 @@ def undistort_files(camera: CameraModel, images: Sequence[Union[str, os.PathLike
         result.written.append(target)
     if created and not result.written:
         out.rmdir()  # leave no trace of a run that did nothing
+    elif result.written and camera_file is not None:
+        view.as_camera().save(camera_file, virtual_view={
+            "source_model": camera.model,
+            "R_source_from_virtual": view.R_source_from_virtual.tolist(),
+            "yaw_deg": view.yaw_deg, "pitch_deg": view.pitch_deg, "roll_deg": view.roll_deg,
+        })
     return result

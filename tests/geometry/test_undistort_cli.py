@@ -6,7 +6,8 @@ import pytest
 
 import conica
 from conica.cli import main
-from conica.rectify import PinholeView, rectify_image
+from conica.camera_file import load_with_extra
+from conica.rectify import PinholeView, rectify_image, rectify_maps
 
 
 @pytest.fixture
@@ -28,10 +29,38 @@ def test_writes_one_png_per_image_equal_to_rectify_image(setup):
     rc = main(["undistort", str(camera_file), *map(str, images), "--fov", "80", "--yaw", "10", "--size", "100x80",
                "--out", str(out)])
     assert rc == 0
-    assert sorted(p.name for p in out.iterdir()) == ["a.png", "b.png"]
+    assert sorted(p.name for p in out.iterdir()) == ["a.png", "b.png", "camera.yaml"]
     expected = rectify_image(cv2.imread(str(images[0]), cv2.IMREAD_UNCHANGED), camera,
                              PinholeView(size=(100, 80), fov_deg=80, yaw_deg=10))
     np.testing.assert_array_equal(cv2.imread(str(out / "a.png"), cv2.IMREAD_UNCHANGED), expected)
+
+
+def test_a_pinhole_view_writes_its_virtual_camera(setup):
+    camera, camera_file, images, out = setup
+    assert main(["undistort", str(camera_file), str(images[0]), "--fov", "80", "--yaw", "10", "--pitch", "-5",
+                 "--size", "100x80", "--out", str(out)]) == 0
+    view = PinholeView(size=(100, 80), fov_deg=80, yaw_deg=10, pitch_deg=-5)
+    virtual, extra = load_with_extra(out / "camera.yaml")
+    assert virtual == view.as_camera()
+    np.testing.assert_allclose(extra["virtual_view"]["R_source_from_virtual"], view.R_source_from_virtual,
+                               rtol=0, atol=1e-15)
+    assert extra["virtual_view"]["source_model"] == camera.model
+    # A source ray seen in the output image: the virtual camera and the rotation put it where the maps do.
+    X = np.array([0.2, -0.1, 1.0])
+    uv_virtual, ok = virtual.project(view.R_source_from_virtual.T @ X)
+    map_x, map_y, _ = rectify_maps(camera, view)
+    u, v = np.round(uv_virtual).astype(int)
+    source_uv, _ = camera.project(view.R_source_from_virtual @ virtual.unproject(np.array([u, v], float))[0])
+    assert ok and np.hypot(map_x[v, u] - source_uv[0], map_y[v, u] - source_uv[1]) < 1e-3
+
+
+def test_an_existing_virtual_camera_file_is_not_overwritten_without_force(setup, capsys):
+    _, camera_file, images, out = setup
+    out.mkdir()
+    (out / "camera.yaml").write_text("keep me")
+    assert main(["undistort", str(camera_file), str(images[0]), "--out", str(out)]) == 2
+    assert "camera.yaml already exists" in capsys.readouterr().err
+    assert (out / "camera.yaml").read_text() == "keep me" and not (out / "a.png").exists()
 
 
 @pytest.mark.parametrize("kind", ["cylindrical", "equirect"])
@@ -61,7 +90,7 @@ def test_unreadable_images_are_named_and_skipped(setup, capsys):
     assert main(["undistort", str(camera_file), str(broken), str(missing), str(images[1]), "--out", str(out)]) == 0
     err = capsys.readouterr().err
     assert f"skipping {broken}: cannot read" in err and f"skipping {missing}: no such file" in err
-    assert [p.name for p in out.iterdir()] == ["b.png"]
+    assert sorted(p.name for p in out.iterdir()) == ["b.png", "camera.yaml"]
 
 
 def test_image_of_another_size_is_skipped(setup, capsys):

@@ -5,10 +5,11 @@ from __future__ import annotations
 import argparse
 import re
 import sys
+from pathlib import Path
 
 from ..camera_file import load
 from ..errors import CommandError
-from ..rectify import DEFAULT_FOV_DEG, make_view, undistort_files
+from ..rectify import DEFAULT_FOV_DEG, VIRTUAL_CAMERA_FILE, make_view, undistort_files
 
 
 def _size(text: str):
@@ -33,6 +34,8 @@ def run(args: argparse.Namespace) -> int:
         raise CommandError(f"none of the {len(args.images)} images could be undistorted")
     print(f"{view!r}")
     print(f"wrote {len(result.written)} of {len(args.images)} images to {args.out}")
+    if args.to == "pinhole":
+        print(f"wrote the virtual pinhole camera to {Path(args.out) / VIRTUAL_CAMERA_FILE}")
     return 0
 
 
