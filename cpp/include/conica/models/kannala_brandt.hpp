@@ -41,7 +41,9 @@ class KannalaBrandt4 {
   static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf};
 
   explicit KannalaBrandt4(const Params& params)
-      : params_(params), theta_max_(compute_theta_max(params)) {}
+      : params_(params),
+        theta_max_(compute_theta_max(params)),
+        theta_d_max_(theta_d_of(params, theta_max_)) {}
   const Params& params() const { return params_; }
 
   static bool params_valid(const Params& p, std::string* why = nullptr) {
@@ -127,7 +129,7 @@ class KannalaBrandt4 {
     if (near_axis) {
       // theta P(theta) = theta_d solved for theta^2 from theta_d^2 alone,
       // t2 P(t2)^2 = td2, by Newton from t2 = td2 (Jet-safe on the axis).
-      if (!(detail::scalar_part(td2) < theta_d_of(theta_max_) * theta_d_of(theta_max_))) {
+      if (!(detail::scalar_part(td2) < theta_d_max_ * theta_d_max_)) {
         ray.setConstant(detail::quiet_nan<Scalar>());
         return false;
       }
@@ -226,14 +228,13 @@ class KannalaBrandt4 {
   /// carries d theta / d target = 1 / theta_d'(theta)).
   bool solve_theta(const Scalar& target, Scalar& theta) const {
     const double want = detail::scalar_part(target);
-    if (!(want < theta_d_of(theta_max_))) return false;
+    if (!(want < theta_d_max_)) return false;
     const double tol = detail::normalized_tolerance<Scalar>(
         std::max(detail::scalar_part(params_[0]), detail::scalar_part(params_[1])), want);
     double t;
     auto f_and_df = [this](double x, double& f, double& df) {
-      f = theta_d_of(x);
-      const double x2 = x * x;
-      df = detail::scalar_part(poly(Scalar(x2)) + Scalar(x2) * poly_derivative_over_theta(Scalar(x2)));
+      f = theta_d_of(params_, x);
+      df = d_theta_d_of(params_, x);
     };
     if (!detail::solve_increasing(f_and_df, want, 0.0, theta_max_, 0.5 * tol, t)) return false;
     const Scalar t0(t), t2 = t0 * t0;
@@ -241,26 +242,30 @@ class KannalaBrandt4 {
     return true;
   }
 
-  double theta_d_of(double theta) const {
+  /// theta_d(theta) and d theta_d / d theta on double values (for the
+  /// precomputed limits and the 1-D solve; the Scalar path uses poly()).
+  static double theta_d_of(const Params& p, double theta) {
     const double t2 = theta * theta;
-    double p = 0;
-    for (int i = 7; i >= 4; --i) p = t2 * (detail::scalar_part(params_[i]) + p);
-    return theta * (1 + p);
+    double q = 0;
+    for (int i = 7; i >= 4; --i) q = t2 * (detail::scalar_part(p[i]) + q);
+    return theta * (1 + q);
+  }
+  static double d_theta_d_of(const Params& p, double theta) {
+    const double t2 = theta * theta;
+    double q = 0;
+    for (int i = 7; i >= 4; --i) q = t2 * ((2 * (i - 4) + 3) * detail::scalar_part(p[i]) + q);
+    return 1 + q;
   }
 
   static double compute_theta_max(const Params& p) {
-    const double k1 = detail::scalar_part(p[4]), k2 = detail::scalar_part(p[5]);
-    const double k3 = detail::scalar_part(p[6]), k4 = detail::scalar_part(p[7]);
-    auto d_theta_d = [=](double t) {  // d theta_d / d theta
-      const double t2 = t * t;
-      return 1 + t2 * (3 * k1 + t2 * (5 * k2 + t2 * (7 * k3 + t2 * 9 * k4)));
-    };
     constexpr double kPi = 3.14159265358979323846;
-    return std::min(kPi, detail::first_nonpositive(d_theta_d, 1e-6, kPi, 4096, false));
+    return std::min(kPi, detail::first_nonpositive([&p](double t) { return d_theta_d_of(p, t); }, 1e-6, kPi,
+                                                   4096, false));
   }
 
   Params params_;
-  double theta_max_;
+  double theta_max_;    // the largest valid ray angle
+  double theta_d_max_;  // theta_d(theta_max_): the largest |m| that unprojects
 };
 
 }  // namespace conica

@@ -34,7 +34,7 @@ class RadialTangential {
   static constexpr int kNumCoeffs = 8;
   using Coeffs = Eigen::Matrix<S, kNumCoeffs, 1>;
 
-  explicit RadialTangential(const Coeffs& c) : c_(c), fold_r2_(compute_fold_r2(c)) {}
+  explicit RadialTangential(const Coeffs& c) : c_(c), cd_(values_of(c)), fold_r2_(compute_fold_r2(cd_)) {}
 
   /// r^2 on the normalised plane where the mapping stops being invertible.
   double fold_r2() const { return fold_r2_; }
@@ -143,15 +143,30 @@ class RadialTangential {
   }
 
  private:
-  /// r D(r) and its derivative in r, on double values (no tangential part).
+  using DoubleCoeffs = Eigen::Matrix<double, kNumCoeffs, 1>;
+
+  static DoubleCoeffs values_of(const Coeffs& c) {
+    DoubleCoeffs d;
+    for (int i = 0; i < kNumCoeffs; ++i) d[i] = scalar_part(c[i]);
+    return d;
+  }
+
+  /// num(s), den(s) of eq. 5 and their derivatives in s = r^2.
+  struct RadialTerms {
+    double num, den, d_num, d_den;
+  };
+  static RadialTerms radial_terms(const DoubleCoeffs& c, double s) {
+    return {1 + s * (c[0] + s * (c[1] + s * c[2])), 1 + s * (c[3] + s * (c[4] + s * c[5])),
+            c[0] + s * (2 * c[1] + s * 3 * c[2]), c[3] + s * (2 * c[4] + s * 3 * c[5])};
+  }
+
+  /// r D(r) and its derivative in r, on double values (no tangential part):
+  /// d(r D(r))/dr = P(s) / den(s)^2 with P = num den + 2 s (num' den - num den').
   void radial_and_derivative(double r, double& f, double& df) const {
     const double s = r * r;
-    const double num = 1 + s * (scalar_part(c_[0]) + s * (scalar_part(c_[1]) + s * scalar_part(c_[2])));
-    const double den = 1 + s * (scalar_part(c_[3]) + s * (scalar_part(c_[4]) + s * scalar_part(c_[5])));
-    const double d_num = scalar_part(c_[0]) + s * (2 * scalar_part(c_[1]) + s * 3 * scalar_part(c_[2]));
-    const double d_den = scalar_part(c_[3]) + s * (2 * scalar_part(c_[4]) + s * 3 * scalar_part(c_[5]));
-    f = r * num / den;
-    df = (num * den + 2 * s * (d_num * den - num * d_den)) / (den * den);
+    const RadialTerms t = radial_terms(cd_, s);
+    f = r * t.num / t.den;
+    df = (t.num * t.den + 2 * s * (t.d_num * t.den - t.num * t.d_den)) / (t.den * t.den);
   }
 
   /// The largest disc r^2 < fold_r2 of the normalised plane on which the
@@ -159,23 +174,15 @@ class RadialTangential {
   /// or of the denominator (the radial fold), and below the first radius, on
   /// any of kAzimuths directions, where det(d md / d m) reaches 0 (where the
   /// tangential terms fold the mapping earlier).
-  static double compute_fold_r2(const Coeffs& c) {
-    const double k1 = scalar_part(c[0]), k2 = scalar_part(c[1]), k3 = scalar_part(c[2]);
-    const double k4 = scalar_part(c[3]), k5 = scalar_part(c[4]), k6 = scalar_part(c[5]);
-    // d(r D(r))/dr = P(s) / den(s)^2 with s = r^2 and
-    // P = num den + 2 s (num' den - num den'); the mapping folds where P or den reaches 0.
-    auto derivative_sign = [=](double s) {
-      const double num = 1 + s * (k1 + s * (k2 + s * k3));
-      const double den = 1 + s * (k4 + s * (k5 + s * k6));
-      const double d_num = k1 + s * (2 * k2 + s * 3 * k3);
-      const double d_den = k4 + s * (2 * k5 + s * 3 * k6);
-      return std::min(den, num * den + 2 * s * (d_num * den - num * d_den));
+  static double compute_fold_r2(const DoubleCoeffs& c) {
+    // The sign of d(r D(r))/dr is that of P(s); the mapping folds where P or den reaches 0.
+    auto derivative_sign = [&c](double s) {
+      const RadialTerms t = radial_terms(c, s);
+      return std::min(t.den, t.num * t.den + 2 * s * (t.d_num * t.den - t.num * t.d_den));
     };
     constexpr double kSmallestR2 = 1e-12, kLargestR2 = 1e8;  // r from 1e-6 to 1e4 (89.994 deg for a pinhole)
     double fold = first_nonpositive(derivative_sign, kSmallestR2, kLargestR2, 2000, true);
-    if (scalar_part(c[6]) == 0.0 && scalar_part(c[7]) == 0.0) return fold;  // radial only: det = D d(rD)/dr
-    Eigen::Matrix<double, kNumCoeffs, 1> cd;
-    for (int i = 0; i < kNumCoeffs; ++i) cd[i] = scalar_part(c[i]);
+    if (c[6] == 0.0 && c[7] == 0.0) return fold;  // radial only: det = D d(rD)/dr
     constexpr int kAzimuths = 32;
     const double r_max = std::sqrt(std::min(fold, kLargestR2));
     for (int a = 0; a < kAzimuths; ++a) {
@@ -183,7 +190,7 @@ class RadialTangential {
       const double cp = std::cos(phi), sp = std::sin(phi);
       auto det = [&](double r) {
         Mat22<double> J;
-        distort_with<double>(cd, Vec2<double>(r * cp, r * sp), &J, nullptr);
+        distort_with<double>(c, Vec2<double>(r * cp, r * sp), &J, nullptr);
         return J.determinant();
       };
       const double r = first_nonpositive(det, 1e-6, r_max, 256, true);
@@ -193,6 +200,7 @@ class RadialTangential {
   }
 
   Coeffs c_;
+  DoubleCoeffs cd_;  // c_ without derivative parts, for the double-only searches
   double fold_r2_;
 };
 
