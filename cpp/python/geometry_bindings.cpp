@@ -8,10 +8,17 @@
 #include <cstdint>
 #include <string>
 
+#include "batch_arrays.hpp"
 #include "conica/conica.hpp"
 #include "conica/geometry/rectify.hpp"
 
 namespace nb = nanobind;
+using conica_python::OutMask;
+using conica_python::Out2;
+using conica_python::Out3;
+using conica_python::Pixels;
+using conica_python::Points3;
+using conica_python::require_rows;
 using conica::Vec2;
 using conica::Vec3;
 using conica::geometry::ImageSize;
@@ -24,11 +31,6 @@ using Map = nb::ndarray<float, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
 using Mask = nb::ndarray<std::uint8_t, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
 using Rotation = nb::ndarray<const double, nb::shape<3, 3>, nb::c_contig, nb::device::cpu>;
 using RotationOut = nb::ndarray<double, nb::shape<3, 3>, nb::c_contig, nb::device::cpu>;
-using Points3 = nb::ndarray<const double, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
-using Pixels = nb::ndarray<const double, nb::shape<-1, 2>, nb::c_contig, nb::device::cpu>;
-using Out2 = nb::ndarray<double, nb::shape<-1, 2>, nb::c_contig, nb::device::cpu>;
-using Out3 = nb::ndarray<double, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
-using OutValid = nb::ndarray<bool, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
 
 ViewIntrinsics intrinsics(double fx, double fy, double cx, double cy, int width, int height) {
   if (!(fx > 0.0 && fy > 0.0)) throw nb::value_error("view: fx and fy must be > 0");
@@ -41,13 +43,6 @@ void require_shape(const char* what, size_t rows, size_t cols, size_t want_rows,
     throw nb::value_error((std::string(what) + " has shape (" + std::to_string(rows) + ", " + std::to_string(cols) +
                            "), expected (" + std::to_string(want_rows) + ", " + std::to_string(want_cols) + ")")
                               .c_str());
-  }
-}
-
-void require_rows(const char* what, size_t rows, size_t want_rows) {
-  if (rows != want_rows) {
-    throw nb::value_error(
-        (std::string(what) + " has " + std::to_string(rows) + " rows, expected " + std::to_string(want_rows)).c_str());
   }
 }
 
@@ -96,7 +91,7 @@ void bind_geometry(nb::module_& m) {
   m.def(
       "view_rays",
       [](const std::string& view_name, double fx, double fy, double cx, double cy, int width, int height,
-         Pixels uv, Out3 rays, OutValid valid) {
+         Pixels uv, Out3 rays, OutMask valid) {
         const size_t n = uv.shape(0);
         require_rows("rays", rays.shape(0), n);
         require_rows("valid", valid.shape(0), n);
@@ -117,7 +112,7 @@ void bind_geometry(nb::module_& m) {
   m.def(
       "view_project",
       [](const std::string& view_name, double fx, double fy, double cx, double cy, int width, int height,
-         Points3 rays, Out2 uv, OutValid valid) {
+         Points3 rays, Out2 uv, OutMask valid) {
         const size_t n = rays.shape(0);
         require_rows("uv", uv.shape(0), n);
         require_rows("valid", valid.shape(0), n);

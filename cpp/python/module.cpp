@@ -15,9 +15,16 @@
 #include <utility>
 #include <vector>
 
+#include "batch_arrays.hpp"
 #include "conica/conica.hpp"
 
 namespace nb = nanobind;
+using conica_python::OutMask;
+using conica_python::Out2;
+using conica_python::Out3;
+using conica_python::Pixels;
+using conica_python::Points3;
+using conica_python::require_rows;
 using conica::Mat23;
 using conica::Mat2N;
 using conica::Mat32;
@@ -26,14 +33,9 @@ using conica::Vec3;
 
 namespace {
 
-using Points3 = nb::ndarray<const double, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
-using Pixels = nb::ndarray<const double, nb::shape<-1, 2>, nb::c_contig, nb::device::cpu>;
-using Out2 = nb::ndarray<double, nb::shape<-1, 2>, nb::c_contig, nb::device::cpu>;
-using Out3 = nb::ndarray<double, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
 using Out23 = nb::ndarray<double, nb::shape<-1, 2, 3>, nb::c_contig, nb::device::cpu>;
 using Out32 = nb::ndarray<double, nb::shape<-1, 3, 2>, nb::c_contig, nb::device::cpu>;
 using Out2N = nb::ndarray<double, nb::shape<-1, 2, -1>, nb::c_contig, nb::device::cpu>;
-using OutMask = nb::ndarray<bool, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
 using ParamVector = nb::ndarray<const double, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
 
 /// Runs body(begin, end) over [0, n), split across the machine's cores when
@@ -55,14 +57,6 @@ void parallel_rows(size_t n, Body&& body) {
   }
   body(size_t(0), chunk);
   for (auto& th : pool) th.join();
-}
-
-void require_rows(size_t expected, size_t got, const char* what) {
-  if (expected != got) {
-    throw nb::value_error((std::string(what) + " has " + std::to_string(got) + " rows, expected " +
-                           std::to_string(expected))
-                              .c_str());
-  }
 }
 
 template <typename Camera>
@@ -129,8 +123,8 @@ void bind_model(nb::module_& m, int id) {
       "project_into",
       [](const Camera& c, Points3 X, Out2 uv, OutMask valid) {
         const size_t n = X.shape(0);
-        require_rows(n, uv.shape(0), "uv");
-        require_rows(n, valid.shape(0), "valid");
+        require_rows("uv", uv.shape(0), n);
+        require_rows("valid", valid.shape(0), n);
         const double* xp = X.data();
         double* up = uv.data();
         bool* vp = valid.data();
@@ -150,10 +144,10 @@ void bind_model(nb::module_& m, int id) {
       "project_jacobians_into",
       [](const Camera& c, Points3 X, Out2 uv, OutMask valid, Out23 d_uv_d_X, Out2N d_uv_d_params) {
         const size_t n = X.shape(0);
-        require_rows(n, uv.shape(0), "uv");
-        require_rows(n, valid.shape(0), "valid");
-        require_rows(n, d_uv_d_X.shape(0), "d_uv_d_X");
-        require_rows(n, d_uv_d_params.shape(0), "d_uv_d_params");
+        require_rows("uv", uv.shape(0), n);
+        require_rows("valid", valid.shape(0), n);
+        require_rows("d_uv_d_X", d_uv_d_X.shape(0), n);
+        require_rows("d_uv_d_params", d_uv_d_params.shape(0), n);
         if (d_uv_d_params.shape(2) != static_cast<size_t>(N)) throw nb::value_error("d_uv_d_params has the wrong width");
         const double* xp = X.data();
         double *up = uv.data(), *jx = d_uv_d_X.data(), *jp = d_uv_d_params.data();
@@ -182,8 +176,8 @@ void bind_model(nb::module_& m, int id) {
       "unproject_into",
       [](const Camera& c, Pixels uv, Out3 rays, OutMask valid) {
         const size_t n = uv.shape(0);
-        require_rows(n, rays.shape(0), "rays");
-        require_rows(n, valid.shape(0), "valid");
+        require_rows("rays", rays.shape(0), n);
+        require_rows("valid", valid.shape(0), n);
         const double* up = uv.data();
         double* rp = rays.data();
         bool* vp = valid.data();
@@ -202,9 +196,9 @@ void bind_model(nb::module_& m, int id) {
       "unproject_jacobians_into",
       [](const Camera& c, Pixels uv, Out3 rays, OutMask valid, Out32 d_ray_d_uv) {
         const size_t n = uv.shape(0);
-        require_rows(n, rays.shape(0), "rays");
-        require_rows(n, valid.shape(0), "valid");
-        require_rows(n, d_ray_d_uv.shape(0), "d_ray_d_uv");
+        require_rows("rays", rays.shape(0), n);
+        require_rows("valid", valid.shape(0), n);
+        require_rows("d_ray_d_uv", d_ray_d_uv.shape(0), n);
         const double* up = uv.data();
         double *rp = rays.data(), *jp = d_ray_d_uv.data();
         bool* vp = valid.data();
@@ -247,7 +241,7 @@ NB_MODULE(_core, m) {
   m.def(
       "eucm_projection_curve",
       [](double alpha, double beta, ParamVector theta, Out2 rz) {
-        require_rows(theta.shape(0), rz.shape(0), "rz");
+        require_rows("rz", rz.shape(0), theta.shape(0));
         for (size_t i = 0; i < theta.shape(0); ++i) {
           conica::eucm_projection_curve_point(alpha, beta, theta(i), rz(i, 0), rz(i, 1));
         }
