@@ -8,18 +8,18 @@
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
-#include <algorithm>
 #include <string>
-#include <thread>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "batch_arrays.hpp"
+#include "batch_loops.hpp"
 #include "conica/conica.hpp"
 
 namespace nb = nanobind;
 using conica_python::OutMask;
+using conica_python::parallel_rows;
 using conica_python::Out2;
 using conica_python::Out3;
 using conica_python::Pixels;
@@ -37,27 +37,6 @@ using Out23 = nb::ndarray<double, nb::shape<-1, 2, 3>, nb::c_contig, nb::device:
 using Out32 = nb::ndarray<double, nb::shape<-1, 3, 2>, nb::c_contig, nb::device::cpu>;
 using Out2N = nb::ndarray<double, nb::shape<-1, 2, -1>, nb::c_contig, nb::device::cpu>;
 using ParamVector = nb::ndarray<const double, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
-
-/// Runs body(begin, end) over [0, n), split across the machine's cores when
-/// the batch is large enough to pay for starting threads (the models are
-/// immutable, so their const methods are safe to share).
-template <typename Body>
-void parallel_rows(size_t n, Body&& body) {
-  constexpr size_t kRowsPerThreadMin = size_t(1) << 15;
-  const size_t cores = std::max(1u, std::thread::hardware_concurrency());
-  const size_t threads = std::min(cores, n / kRowsPerThreadMin);
-  if (threads <= 1) {
-    body(size_t(0), n);
-    return;
-  }
-  std::vector<std::thread> pool;
-  const size_t chunk = (n + threads - 1) / threads;
-  for (size_t t = 1; t < threads; ++t) {
-    pool.emplace_back([&, t] { body(t * chunk, std::min(n, (t + 1) * chunk)); });
-  }
-  body(size_t(0), chunk);
-  for (auto& th : pool) th.join();
-}
 
 template <typename Camera>
 typename Camera::Params to_params(const ParamVector& p) {
@@ -125,18 +104,8 @@ void bind_model(nb::module_& m, int id) {
         const size_t n = X.shape(0);
         require_rows("uv", uv.shape(0), n);
         require_rows("valid", valid.shape(0), n);
-        const double* xp = X.data();
-        double* up = uv.data();
-        bool* vp = valid.data();
         nb::gil_scoped_release release;
-        parallel_rows(n, [&](size_t begin, size_t end) {
-          for (size_t i = begin; i < end; ++i) {
-            Vec2<double> q;
-            vp[i] = c.project(Eigen::Map<const Vec3<double>>(xp + 3 * i), q);
-            up[2 * i] = q[0];
-            up[2 * i + 1] = q[1];
-          }
-        });
+        conica_python::project_rows(c, X.data(), n, uv.data(), valid.data());
       },
       nb::arg("X"), nb::arg("uv"), nb::arg("valid"));
 
@@ -178,17 +147,8 @@ void bind_model(nb::module_& m, int id) {
         const size_t n = uv.shape(0);
         require_rows("rays", rays.shape(0), n);
         require_rows("valid", valid.shape(0), n);
-        const double* up = uv.data();
-        double* rp = rays.data();
-        bool* vp = valid.data();
         nb::gil_scoped_release release;
-        parallel_rows(n, [&](size_t begin, size_t end) {
-          for (size_t i = begin; i < end; ++i) {
-            Vec3<double> r;
-            vp[i] = c.unproject(Eigen::Map<const Vec2<double>>(up + 2 * i), r);
-            Eigen::Map<Vec3<double>>(rp + 3 * i) = r;
-          }
-        });
+        conica_python::unproject_rows(c, uv.data(), n, rays.data(), valid.data());
       },
       nb::arg("uv"), nb::arg("rays"), nb::arg("valid"));
 
