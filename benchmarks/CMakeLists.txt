@@ -6,6 +6,7 @@
 # takes -march=native, bench_models_native is the same source tuned for this
 # CPU, so that docs/benchmarks.md can show what the portable build leaves.
 find_package(benchmark REQUIRED)
+find_package(Threads REQUIRED)
 include(CheckCXXCompilerFlag)
 
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _conica_bench_type)
@@ -14,7 +15,9 @@ string(STRIP "${_conica_bench_flags}" _conica_bench_flags)
 
 function(conica_add_model_benchmark target extra_flags)
   add_executable(${target} bench_models.cpp)
-  target_link_libraries(${target} PRIVATE conica::conica benchmark::benchmark)
+  target_link_libraries(${target} PRIVATE conica::conica benchmark::benchmark Threads::Threads)
+  # The binding's batch loops (cpp/python/batch_loops.hpp), timed as Python calls them.
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/cpp/python)
   target_compile_options(${target} PRIVATE ${extra_flags})
   string(STRIP "${_conica_bench_flags} ${extra_flags}" _reported)
   # The flags the binary reports in its benchmark context (run_models.py prints them).

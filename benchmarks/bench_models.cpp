@@ -7,6 +7,11 @@
 // (cpp/python/module.cpp): the loop timed here is the loop Python calls.
 // The counter ns_per_point is CPU time per point. benchmarks/run_models.py
 // runs this program and writes the numbers to docs/benchmarks.md.
+//
+// The large_* benchmarks run the binding's own loops (cpp/python/batch_loops.hpp,
+// threads included) over kLargeBatchSize points, the Python benchmark's batch
+// size, in wall time; memory_floor/* moves the same bytes with the same threads
+// and no arithmetic: what a call would cost if its arithmetic were free.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
@@ -18,8 +23,10 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "batch_loops.hpp"
 #include "conica/conica.hpp"
 
 namespace {
@@ -30,6 +37,7 @@ using conica::Vec2;
 using conica::Vec3;
 
 constexpr int kBatchSize = 4096;
+constexpr int kLargeBatchSize = 1000000;  // bench_models_python.py's N_POINTS
 constexpr std::uint64_t kSeed = 2016;
 
 /// A representative camera of each model and its image size; published
@@ -94,18 +102,18 @@ struct Typical<conica::Pinhole<double>> {
   static constexpr int kWidth = 640, kHeight = 480;
 };
 
-/// One model's camera and its batch, points and pixels row-major.
+/// One model's camera and a batch of points and pixels, row-major.
 template <typename Camera>
 struct Fixture {
   Camera camera;
-  std::vector<double> points;  // kBatchSize x 3
-  std::vector<double> pixels;  // kBatchSize x 2
+  std::vector<double> points;  // count x 3
+  std::vector<double> pixels;  // count x 2
 };
 
 /// Pixels drawn uniformly over the image that unproject validly, and points
 /// at random depths on their rays that project validly: what a real image gives.
 template <typename Camera>
-std::shared_ptr<const Fixture<Camera>> make_fixture() {
+std::shared_ptr<const Fixture<Camera>> make_fixture(int count) {
   using T = Typical<Camera>;
   typename Camera::Params params;
   for (int i = 0; i < Camera::kNumParams; ++i) params[i] = T::kParams[i];
@@ -116,8 +124,8 @@ std::shared_ptr<const Fixture<Camera>> make_fixture() {
   std::mt19937_64 rng(kSeed);
   std::uniform_real_distribution<double> u(-0.5, T::kWidth - 0.5), v(-0.5, T::kHeight - 0.5);
   std::uniform_real_distribution<double> depth(0.5, 20.0);
-  constexpr int kMaxDraws = 100 * kBatchSize;
-  for (int draw = 0; draw < kMaxDraws && f->pixels.size() < 2 * kBatchSize; ++draw) {
+  const int max_draws = 100 * count;
+  for (int draw = 0; draw < max_draws && f->pixels.size() < 2 * size_t(count); ++draw) {
     const Vec2<double> uv(u(rng), v(rng));
     Vec3<double> ray;
     if (!f->camera.unproject(uv, ray)) continue;
@@ -127,9 +135,9 @@ std::shared_ptr<const Fixture<Camera>> make_fixture() {
     f->points.insert(f->points.end(), X.data(), X.data() + 3);
     f->pixels.insert(f->pixels.end(), uv.data(), uv.data() + 2);
   }
-  if (f->pixels.size() < 2 * kBatchSize) {
-    throw std::runtime_error(std::string(Camera::kName) + ": fewer than " + std::to_string(kBatchSize) +
-                             " of " + std::to_string(kMaxDraws) + " random pixels map validly");
+  if (f->pixels.size() < 2 * size_t(count)) {
+    throw std::runtime_error(std::string(Camera::kName) + ": fewer than " + std::to_string(count) +
+                             " of " + std::to_string(max_draws) + " random pixels map validly");
   }
   return f;
 }
@@ -137,10 +145,10 @@ std::shared_ptr<const Fixture<Camera>> make_fixture() {
 /// items_per_second, and ns_per_point = CPU time / (iterations x kBatchSize)
 /// in ns: the rate of kBatchSize * 1e-9 "items" per iteration, inverted. (The
 /// console prints every inverted counter with an "s" suffix; the value is ns.)
-void report_per_point(benchmark::State& state) {
-  state.SetItemsProcessed(state.iterations() * kBatchSize);
+void report_per_point(benchmark::State& state, int batch_size = kBatchSize) {
+  state.SetItemsProcessed(state.iterations() * batch_size);
   state.counters["ns_per_point"] = benchmark::Counter(
-      kBatchSize * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+      batch_size * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 template <typename Camera>
@@ -201,10 +209,60 @@ void bench_unproject(benchmark::State& state, const Fixture<Camera>& f) {
   report_per_point(state);
 }
 
-/// Registers OPERATION/MODEL for the three operations of one model.
+/// The binding's project loop over a large batch (outputs reused, as numpy's
+/// allocator reuses freed memory of the same size).
+template <typename Camera>
+void bench_large_project(benchmark::State& state, const Fixture<Camera>& f) {
+  const size_t n = f.points.size() / 3;
+  std::vector<double> uv(2 * n);
+  std::unique_ptr<bool[]> valid(new bool[n]);
+  for (auto _ : state) {
+    conica_python::project_rows(f.camera, f.points.data(), n, uv.data(), valid.get());
+    benchmark::ClobberMemory();
+  }
+  report_per_point(state, int(n));
+}
+
+template <typename Camera>
+void bench_large_unproject(benchmark::State& state, const Fixture<Camera>& f) {
+  const size_t n = f.pixels.size() / 2;
+  std::vector<double> rays(3 * n);
+  std::unique_ptr<bool[]> valid(new bool[n]);
+  for (auto _ : state) {
+    conica_python::unproject_rows(f.camera, f.pixels.data(), n, rays.data(), valid.get());
+    benchmark::ClobberMemory();
+  }
+  report_per_point(state, int(n));
+}
+
+/// Reads IN doubles and writes OUT doubles and one bool per row, split over
+/// the threads as the binding splits them: a batch call's memory traffic.
+template <int IN, int OUT>
+void bench_memory_floor(benchmark::State& state, const std::vector<double>& input) {
+  const size_t n = input.size() / IN;
+  std::vector<double> output(OUT * n);
+  std::unique_ptr<bool[]> valid(new bool[n]);
+  const double* in = input.data();
+  double* out = output.data();
+  bool* flags = valid.get();
+  for (auto _ : state) {
+    conica_python::parallel_rows(n, [&](size_t begin, size_t end) {
+      for (size_t i = begin; i < end; ++i) {
+        for (int k = 0; k < OUT; ++k) out[OUT * i + k] = in[IN * i + k % IN];
+        flags[i] = in[IN * i + IN - 1] > 0;
+      }
+    });
+    benchmark::ClobberMemory();
+  }
+  report_per_point(state, int(n));
+}
+
+/// Registers OPERATION/MODEL for the three operations of one model, and
+/// large_project/MODEL, large_unproject/MODEL.
 template <typename Camera>
 void register_model() {
-  const auto f = make_fixture<Camera>();
+  const auto f = make_fixture<Camera>(kBatchSize);
+  const auto large = make_fixture<Camera>(kLargeBatchSize);
   const std::string name = Camera::kName;
   benchmark::RegisterBenchmark(("project/" + name).c_str(),
                                [f](benchmark::State& s) { bench_project(s, *f); });
@@ -212,6 +270,25 @@ void register_model() {
                                [f](benchmark::State& s) { bench_project_jacobians(s, *f); });
   benchmark::RegisterBenchmark(("unproject/" + name).c_str(),
                                [f](benchmark::State& s) { bench_unproject(s, *f); });
+  benchmark::RegisterBenchmark(("large_project/" + name).c_str(),
+                               [large](benchmark::State& s) { bench_large_project(s, *large); })
+      ->UseRealTime();
+  benchmark::RegisterBenchmark(("large_unproject/" + name).c_str(),
+                               [large](benchmark::State& s) { bench_large_unproject(s, *large); })
+      ->UseRealTime();
+}
+
+/// memory_floor/project and memory_floor/unproject over the EUCM camera's
+/// large batch: the traffic of its project (3 doubles in, 2 and a bool out)
+/// and unproject (2 in, 3 and a bool out).
+void register_memory_floors() {
+  const auto large = make_fixture<conica::EUCM<double>>(kLargeBatchSize);
+  benchmark::RegisterBenchmark("memory_floor/project",
+                               [large](benchmark::State& s) { bench_memory_floor<3, 2>(s, large->points); })
+      ->UseRealTime();
+  benchmark::RegisterBenchmark("memory_floor/unproject",
+                               [large](benchmark::State& s) { bench_memory_floor<2, 3>(s, large->pixels); })
+      ->UseRealTime();
 }
 
 const char* compiler() {
@@ -231,6 +308,7 @@ int main(int argc, char** argv) {
     conica::Models::for_each([](auto entry) {
       register_model<typename decltype(entry)::template Model<double>>();
     });
+    register_memory_floors();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_models: %s\n", e.what());
     return 1;
@@ -243,6 +321,8 @@ int main(int argc, char** argv) {
                                                   std::to_string(EIGEN_MINOR_VERSION));
   benchmark::AddCustomContext("conica_benchmark_library", CONICA_BENCH_LIBRARY_VERSION);
   benchmark::AddCustomContext("conica_batch_size", std::to_string(kBatchSize));
+  benchmark::AddCustomContext("conica_large_batch_size", std::to_string(kLargeBatchSize));
+  benchmark::AddCustomContext("conica_threads", std::to_string(std::max(1u, std::thread::hardware_concurrency())));
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -5,8 +5,10 @@ whose pixels fall inside the image are projected, and their pixels
 unprojected, by conica and by a peer: pycolmap's EUCM (``img_from_cam``,
 ``cam_from_img``), OpenCV's ``omnidir`` (UCM, UCM-D), ``fisheye`` (KB4) and
 ``projectPoints`` / ``undistortPoints`` (pinhole). All calls run in the same
-process on the same arrays; a call's time is the median wall time of several
-repeats after one warm-up, what the caller waits. conica splits batches this
+process on the same arrays; conica's call and its peer's alternate, so that
+both see the same machine (memory bandwidth on a shared VM drifts within
+seconds), and each call's time is the median wall time of its repeats after
+one warm-up, what the caller waits. conica splits batches this
 large across the cores (pycolmap and OpenCV's calls run on one thread), so
 the table also gives conica's time on one core (the same call in chunks of
 2^14 points, below the size at which it starts threads). The outputs are compared, so that a row
@@ -31,7 +33,7 @@ import pycolmap
 import conica
 
 N_POINTS = 1_000_000
-REPEATS = 7
+REPEATS = 9
 SEED = 2016
 DEPTH_RANGE_M = (0.5, 20.0)
 # pycolmap's cam_from_img and OpenCV's undistortPoints return (x/z, y/z), so
@@ -120,15 +122,18 @@ def make_workload(cam: conica.CameraModel, n: int, rng: np.random.Generator) -> 
     return Workload(np.ascontiguousarray(points), np.ascontiguousarray(pixels))
 
 
-def time_ns_per_point(call: Callable[[], object], n: int, repeats: int) -> float:
-    """Median wall time of the call per point, in ns."""
-    call()  # warm-up: first-touch of caches and lazily bound code
-    times = []
+def time_ns_per_point(*calls: Callable[[], object], n: int, repeats: int) -> List[float]:
+    """Median wall time per point, in ns, of each call; the calls take turns,
+    one of each per round, so that a drift of the machine reaches them all."""
+    for call in calls:
+        call()  # warm-up: first-touch of caches and lazily bound code
+    times: List[List[float]] = [[] for _ in calls]
     for _ in range(repeats):
-        start = time.perf_counter()
-        call()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times) * 1e9 / n
+        for call, own in zip(calls, times):
+            start = time.perf_counter()
+            call()
+            own.append(time.perf_counter() - start)
+    return [statistics.median(own) * 1e9 / n for own in times]
 
 
 ONE_CORE_CHUNK = 1 << 14  # below conica's threading threshold (2^15 rows per thread)
@@ -166,18 +171,19 @@ def compare_eucm(cam, w: Workload, repeats: int) -> List[Row]:
     uv_peer = colmap.img_from_cam(w.points)
     uv_conica, _ = cam.project(w.points)
     rays_conica, _ = cam.unproject(w.pixels)
+    project_ns, colmap_project_ns, one_core_project_ns = time_ns_per_point(
+        lambda: cam.project(w.points), lambda: colmap.img_from_cam(w.points),
+        on_one_core(cam.project, w.points), n=n, repeats=repeats)
+    unproject_ns, colmap_unproject_ns, one_core_unproject_ns = time_ns_per_point(
+        lambda: cam.unproject(w.pixels), lambda: colmap.cam_from_img(w.pixels),
+        on_one_core(cam.unproject, w.pixels), n=n, repeats=repeats)
     return [
-        Row("eucm", "project", peer + " img_from_cam",
-            time_ns_per_point(lambda: cam.project(w.points), n, repeats),
-            time_ns_per_point(lambda: colmap.img_from_cam(w.points), n, repeats),
+        Row("eucm", "project", peer + " img_from_cam", project_ns, colmap_project_ns,
             pixel_difference(uv_conica, uv_peer), "px", PIXEL_TOLERANCE, EUCM_SPEEDUP_TARGET,
-            time_ns_per_point(on_one_core(cam.project, w.points), n, repeats)),
-        Row("eucm", "unproject", peer + " cam_from_img",
-            time_ns_per_point(lambda: cam.unproject(w.pixels), n, repeats),
-            time_ns_per_point(lambda: colmap.cam_from_img(w.pixels), n, repeats),
+            one_core_project_ns),
+        Row("eucm", "unproject", peer + " cam_from_img", unproject_ns, colmap_unproject_ns,
             ray_difference(rays_conica, rays_from_normalized(colmap.cam_from_img(w.pixels))), "rad",
-            RAY_TOLERANCE_RAD, EUCM_SPEEDUP_TARGET,
-            time_ns_per_point(on_one_core(cam.unproject, w.pixels), n, repeats)),
+            RAY_TOLERANCE_RAD, EUCM_SPEEDUP_TARGET, one_core_unproject_ns),
     ]
 
 
@@ -188,14 +194,13 @@ def opencv_project_rows(model: str, cam, w: Workload, peer: str, project: Callab
     n = len(w.points)
     uv_peer = project()[0]
     uv_conica, _ = cam.project(w.points)
-    peer_ns = time_ns_per_point(project, n, repeats)
+    conica_ns, conica_jacobians_ns, peer_ns = time_ns_per_point(
+        lambda: cam.project(w.points), lambda: cam.project(w.points, jacobians=True), project,
+        n=n, repeats=repeats)
     diff = pixel_difference(uv_conica, uv_peer)
     return [
-        Row(model, "project", peer, time_ns_per_point(lambda: cam.project(w.points), n, repeats), peer_ns,
-            diff, "px", PIXEL_TOLERANCE),
-        Row(model, "project + Jacobians", peer,
-            time_ns_per_point(lambda: cam.project(w.points, jacobians=True), n, repeats), peer_ns,
-            diff, "px", PIXEL_TOLERANCE),
+        Row(model, "project", peer, conica_ns, peer_ns, diff, "px", PIXEL_TOLERANCE),
+        Row(model, "project + Jacobians", peer, conica_jacobians_ns, peer_ns, diff, "px", PIXEL_TOLERANCE),
     ]
 
 
@@ -203,8 +208,8 @@ def unproject_row(model: str, cam, w: Workload, peer: str, unproject: Callable[[
                   repeats: int) -> Row:
     n = len(w.points)
     rays_conica, _ = cam.unproject(w.pixels)
-    return Row(model, "unproject", peer, time_ns_per_point(lambda: cam.unproject(w.pixels), n, repeats),
-               time_ns_per_point(unproject, n, repeats),
+    conica_ns, peer_ns = time_ns_per_point(lambda: cam.unproject(w.pixels), unproject, n=n, repeats=repeats)
+    return Row(model, "unproject", peer, conica_ns, peer_ns,
                ray_difference(rays_conica, rays_from_normalized(unproject())), "rad", RAY_TOLERANCE_RAD)
 
 

@@ -41,9 +41,10 @@ Timings = Dict[Tuple[str, str], float]  # (operation, model) -> ns per point
 
 @dataclasses.dataclass
 class CppRun:
-    timings: Timings
+    timings: Timings  # includes ("large_project", model) and ("large_unproject", model)
     models: List[str]  # in registry order
     context: Dict[str, str]
+    memory_floors: Dict[str, float]  # "project" / "unproject" -> ns per point
 
 
 def run_cpp(executable: Path) -> CppRun:
@@ -56,16 +57,20 @@ def run_cpp(executable: Path) -> CppRun:
     report = json.loads(result.stdout)
     timings: Timings = {}
     models: List[str] = []
+    floors: Dict[str, float] = {}
     for b in report["benchmarks"]:
         if b.get("aggregate_name") != "median":
             continue
-        operation, model = b["run_name"].split("/")
-        timings[(operation, model)] = float(b["ns_per_point"])
-        if model not in models:
-            models.append(model)
+        operation, name = b["run_name"].split("/")[:2]  # large_* and memory_floor/* end in /real_time
+        if operation == "memory_floor":
+            floors[name] = float(b["ns_per_point"])
+            continue
+        timings[(operation, name)] = float(b["ns_per_point"])
+        if name not in models:
+            models.append(name)
     if not timings:
         raise RuntimeError(f"{executable} reported no median timings")
-    return CppRun(timings, models, report["context"])
+    return CppRun(timings, models, report["context"], floors)
 
 
 def ns(value: Optional[float]) -> str:
@@ -134,19 +139,20 @@ def python_tables(rows: List[peers.Row], portable: CppRun, n_points: int) -> Lis
         f"- Python {v['python']}, numpy {v['numpy']}, OpenCV {v['opencv']} (opencv-contrib-python-headless), "
         f"pycolmap {v['pycolmap']}, conica {v['conica']} (its `_core` as built by `pip install .`)",
         "",
-        "| model | operation | conica | conica, one core | C++ loop | peer | peer | peer / conica "
-        "| peer / conica, one core | max difference | target | result |",
-        "|---|---|---:|---:|---:|---|---:|---:|---:|---:|---|---|",
+        "| model | operation | conica | conica, one core | C++ loop | C++ loop, large batch | peer | peer "
+        "| peer / conica | peer / conica, one core | max difference | target | result |",
+        "|---|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---|---|",
     ]
     for r in rows:
         cpp_op = "project_jacobians" if r.operation == "project + Jacobians" else r.operation
+        large = portable.timings.get(("large_" + cpp_op, r.model))
         target = "" if r.target_speedup is None else f"≥ {r.target_speedup:g}x"
         diff = f"{r.max_difference:.1e} {r.unit}" + ("" if r.agrees else " (differs)")
         one_core = "" if r.conica_one_core_ns is None else ns(r.conica_one_core_ns)
         one_core_speedup = "" if r.conica_one_core_ns is None else f"{r.peer_ns / r.conica_one_core_ns:.2f}x"
         lines.append(
             f"| `{r.model}` | {r.operation} | {ns(r.conica_ns)} | {one_core} "
-            f"| {ns(portable.timings.get((cpp_op, r.model)))} "
+            f"| {ns(portable.timings.get((cpp_op, r.model)))} | {ns(large)} "
             f"| {r.peer} | {ns(r.peer_ns)} | {r.speedup:.2f}x | {one_core_speedup} | {diff} | {target} "
             f"| {verdict(r.passed)} |")
     lines += [
@@ -155,8 +161,11 @@ def python_tables(rows: List[peers.Row], portable: CppRun, n_points: int) -> Lis
         f"(pixels within {peers.PIXEL_TOLERANCE:g} px, rays within {peers.RAY_TOLERANCE_RAD:g} rad); "
         "a target row that differs fails.",
         "- \"C++ loop\" is the Google Benchmark time of the same model and operation (portable build, "
-        f"{portable.context.get('conica_batch_size', '?')} points in cache); where conica's Python time is far above it, the time goes to the binding "
-        "and to memory, not to the model.",
+        f"{portable.context.get('conica_batch_size', '?')} points in cache, one thread); \"C++ loop, large "
+        f"batch\" is the binding's own loop (`cpp/python/batch_loops.hpp`) over "
+        f"{int(portable.context.get('conica_large_batch_size', '0')):,} points on "
+        f"{portable.context.get('conica_threads', '?')} threads as Python runs it, in wall time. Where "
+        "conica's Python time is far above the first, the time goes to memory, not to the model.",
         "- OpenCV's `projectPoints` functions compute their Jacobian (2n x 15 to 18) whenever they are "
         "called from Python; conica's project and project + Jacobians are both timed against that call.",
         "- pycolmap's `cam_from_img` and OpenCV's `undistortPoints` return (x/z, y/z), conica unit rays; "
@@ -164,6 +173,32 @@ def python_tables(rows: List[peers.Row], portable: CppRun, n_points: int) -> Lis
         "- \"converged\" passes OpenCV criteria of 1e-10 px or 100 iterations, conica's own tolerance; "
         "OpenCV's pinhole default of 5 iterations is faster and stops short, as its difference shows. "
         "`cv2.fisheye.undistortPoints` converges with its default (10 iterations or 1e-8).",
+    ]
+    return lines + eucm_target_table(rows, portable)
+
+
+def eucm_target_table(rows: List[peers.Row], portable: CppRun) -> List[str]:
+    """What the 4x target against pycolmap asks, set against the memory floor:
+    the wall time of moving a call's bytes with its threads and no arithmetic."""
+    lines = ["", "#### The EUCM target and the memory floor", "",
+             "| operation | pycolmap | pycolmap / 4 (the target) | conica | C++ loop, large batch "
+             "| memory floor | pycolmap / memory floor |",
+             "|---|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        if r.target_speedup is None:
+            continue
+        floor = portable.memory_floors.get(r.operation)
+        best = "—" if floor is None else f"{r.peer_ns / floor:.2f}x"
+        lines.append(f"| {r.operation} | {ns(r.peer_ns)} | {ns(r.peer_ns / r.target_speedup)} | {ns(r.conica_ns)} "
+                     f"| {ns(portable.timings.get(('large_' + r.operation, r.model)))} | {ns(floor)} | {best} |")
+    lines += [
+        "",
+        "- The memory floor (`memory_floor/*` in bench_models.cpp) reads each call's input and writes its "
+        "outputs (project: 3 doubles in, 2 doubles and a bool out per point; unproject: 2 in, 3 and a bool "
+        "out) over the same batch on the same threads, with no arithmetic: what moving those bytes through "
+        "the caches costs here. An implementation whose arithmetic cost nothing would reach it, so "
+        "\"pycolmap / memory floor\" bounds the speed-up any such call can show on this machine. It is "
+        "measured in the same `make bench` run as the Python table, by the C++ program just before it.",
     ]
     return lines
 
