@@ -18,6 +18,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include <Eigen/LU>
 
@@ -34,11 +35,15 @@ class RadialTangential {
   static constexpr int kNumCoeffs = 8;
   using Coeffs = Eigen::Matrix<S, kNumCoeffs, 1>;
 
-  explicit RadialTangential(const Coeffs& c) : c_(c), cd_(values_of(c)), fold_r2_(compute_fold_r2(cd_)) {}
+  explicit RadialTangential(const Coeffs& c)
+      : c_(c), cd_(values_of(c)), fold_r2_(compute_fold_r2(cd_)), inverse_series_(compute_inverse_series(cd_)) {}
 
   /// r^2 on the normalised plane where the mapping stops being invertible.
   double fold_r2() const { return fold_r2_; }
-  bool valid_r2(const S& r2) const { return scalar_part(r2) < fold_r2_; }
+  template <typename T>
+  bool valid_r2(const T& r2) const {
+    return scalar_part(r2) < fold_r2_;
+  }
 
   Vec2<S> distort(const Vec2<S>& m, Mat22<S>* d_md_d_m = nullptr,
                   Eigen::Matrix<S, 2, kNumCoeffs>* d_md_d_coeffs = nullptr) const {
@@ -55,13 +60,14 @@ class RadialTangential {
     const T r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
     const T num = T(1) + c[0] * r2 + c[1] * r4 + c[2] * r6;
     const T den = T(1) + c[3] * r2 + c[4] * r4 + c[5] * r6;
-    const T D = num / den;
+    const T inv_den = T(1) / den;
+    const T D = num * inv_den;
     const Vec2<T> md(x * D + T(2) * p1 * x * y + p2 * (r2 + T(2) * x * x),
                      y * D + p1 * (r2 + T(2) * y * y) + T(2) * p2 * x * y);
     if (d_md_d_m) {
       const T d_num = c[0] + T(2) * c[1] * r2 + T(3) * c[2] * r4;
       const T d_den = c[3] + T(2) * c[4] * r2 + T(3) * c[5] * r4;
-      const T dD_dr2 = (d_num * den - num * d_den) / (den * den);
+      const T dD_dr2 = (d_num - D * d_den) * inv_den;  // (num' den - num den') / den^2
       const T cross = T(2) * x * y * dD_dr2 + T(2) * p1 * x + T(2) * p2 * y;
       *d_md_d_m << D + T(2) * x * x * dD_dr2 + T(2) * p1 * y + T(6) * p2 * x, cross,  //
           cross, D + T(2) * y * y * dD_dr2 + T(6) * p1 * y + T(2) * p2 * x;
@@ -69,10 +75,10 @@ class RadialTangential {
     if (d_md_d_coeffs) {
       const T powers[3] = {r2, r4, r6};
       for (int i = 0; i < 3; ++i) {
-        (*d_md_d_coeffs)(0, i) = x * powers[i] / den;
-        (*d_md_d_coeffs)(1, i) = y * powers[i] / den;
-        (*d_md_d_coeffs)(0, 3 + i) = -x * D * powers[i] / den;
-        (*d_md_d_coeffs)(1, 3 + i) = -y * D * powers[i] / den;
+        (*d_md_d_coeffs)(0, i) = x * powers[i] * inv_den;
+        (*d_md_d_coeffs)(1, i) = y * powers[i] * inv_den;
+        (*d_md_d_coeffs)(0, 3 + i) = -x * D * powers[i] * inv_den;
+        (*d_md_d_coeffs)(1, 3 + i) = -y * D * powers[i] * inv_den;
       }
       (*d_md_d_coeffs)(0, 6) = T(2) * x * y;
       (*d_md_d_coeffs)(1, 6) = r2 + T(2) * y * y;
@@ -89,7 +95,7 @@ class RadialTangential {
   bool undistort_pixel(const VecN<S, N>& params, const Vec2<S>& uv, Vec2<S>& m, Mat22<S>* d_m_d_uv) const {
     const Vec2<S> md = normalized_from_pixel(params, uv);
     const double tol = normalized_tolerance<S>(std::max(scalar_part(params[0]), scalar_part(params[1])),
-                                               std::hypot(scalar_part(md[0]), scalar_part(md[1])));
+                                               norm_of(values_of(md)));
     Mat22<S> d_md_d_m;
     if (!undistort(md, m, tol, &d_md_d_m)) return false;
     if (d_m_d_uv) {
@@ -100,15 +106,90 @@ class RadialTangential {
     return true;
   }
 
-  /// Inverts `distort`: first the radial part alone, r D(r) = |md|, by the
-  /// safeguarded 1-D solver (robust from any start, even far out where the
-  /// polynomial's high powers dominate), then Newton's method in 2-D for the
-  /// tangential terms, until the residual is below `tolerance` (normalised
-  /// units). Returns false, leaving m undefined, if it does not converge
-  /// inside the valid region.
+  /// Inverts `distort` until the residual is below `tolerance` (normalised
+  /// units), on double values: Newton's method in 2-D from the inverse series
+  /// of the radial part, and where that does not converge steadily inside the
+  /// valid disc, from the radial part solved alone. For Jets then one Newton
+  /// step in S, which carries dm/dmd and dm/dcoeffs. Returns false, leaving m
+  /// undefined, if neither converges inside the valid region.
   bool undistort(const Vec2<S>& md, Vec2<S>& m, double tolerance, Mat22<S>* d_md_d_m = nullptr) const {
+    const Vec2<double> target = values_of(md);
+    Vec2<double> solution;
+    Mat22<double> J;
+    if (!newton_from_series(target, tolerance, solution, J) &&
+        !newton_from_radial_solution(target, tolerance, solution, J)) {
+      return false;
+    }
+    if constexpr (std::is_floating_point_v<S>) {
+      m = solution.template cast<S>();
+      if (d_md_d_m) *d_md_d_m = J.template cast<S>();
+      return true;
+    } else {
+      const Vec2<S> start = solution.template cast<S>();
+      Mat22<S> J_s;
+      const Vec2<S> residual = distort(start, &J_s) - md;
+      m = start - J_s.inverse() * residual;
+      if (d_md_d_m) *d_md_d_m = J_s;
+      return valid_r2(m.squaredNorm());
+    }
+  }
+
+ private:
+  using DoubleCoeffs = Eigen::Matrix<double, kNumCoeffs, 1>;
+
+  static DoubleCoeffs values_of(const Coeffs& c) {
+    DoubleCoeffs d;
+    for (int i = 0; i < kNumCoeffs; ++i) d[i] = scalar_part(c[i]);
+    return d;
+  }
+  static Vec2<double> values_of(const Vec2<S>& v) { return {scalar_part(v[0]), scalar_part(v[1])}; }
+
+  /// |v|, through hypot only where v^2 overflows (written out in scalars, as
+  /// newton_from_series says why).
+  static double norm_of(const Vec2<double>& v) {
+    const double n = std::sqrt(v[0] * v[0] + v[1] * v[1]);
+    return std::isfinite(n) ? n : std::hypot(v[0], v[1]);
+  }
+
+  /// Newton's method in 2-D from m = md (1 + e1 s + e2 s^2), s = |md|^2, the
+  /// radial part's inverse series (compute_inverse_series): over an image two
+  /// to four steps. Gives up (false) at the first step that does not shrink
+  /// the residual or that leaves the valid disc (far out, where the series
+  /// diverges, or next to the fold); undistort then takes the robust path.
+  /// The 2-vector arithmetic is written out in scalars: Eigen's packet
+  /// squaredNorm and products of a vector just stored as two scalars stall on
+  /// store forwarding, which made the binding's batch loop 1.8 times slower.
+  bool newton_from_series(const Vec2<double>& md, double tolerance, Vec2<double>& m, Mat22<double>& J) const {
+    constexpr int kMaxIterations = 8;  // quadratic convergence needs 2 to 4 over an image
+    const double s = md[0] * md[0] + md[1] * md[1];
+    const double scale = 1 + s * (inverse_series_[0] + s * inverse_series_[1]);
+    m = {md[0] * scale, md[1] * scale};
+    if (!valid_r2(m[0] * m[0] + m[1] * m[1])) return false;
+    double previous_error2 = std::numeric_limits<double>::infinity();
+    for (int it = 0; it < kMaxIterations; ++it) {
+      const Vec2<double> md_at_m = distort_with<double>(cd_, m, &J, nullptr);
+      const double ex = md_at_m[0] - md[0], ey = md_at_m[1] - md[1], error2 = ex * ex + ey * ey;
+      if (!(error2 < previous_error2)) return false;
+      previous_error2 = error2;
+      // m - J^-1 (ex, ey) by Cramer's rule; on the last pass a free gain in accuracy.
+      const double inv_det = 1 / (J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0));
+      const double x = m[0] - (J(1, 1) * ex - J(0, 1) * ey) * inv_det;
+      const double y = m[1] - (J(0, 0) * ey - J(1, 0) * ex) * inv_det;
+      if (!valid_r2(x * x + y * y)) return false;
+      m = {x, y};
+      if (error2 <= tolerance * tolerance) return true;
+    }
+    return false;
+  }
+
+  /// The radial part alone, r D(r) = |md|, by the safeguarded 1-D solver
+  /// (robust from any start, even far out where the polynomial's high powers
+  /// dominate), then Newton's method in 2-D for the tangential terms, each
+  /// step halved until it stays inside the valid disc.
+  bool newton_from_radial_solution(const Vec2<double>& md, double tolerance, Vec2<double>& m,
+                                   Mat22<double>& J) const {
     constexpr int kMaxIterations = 50;
-    const double rd = std::hypot(scalar_part(md[0]), scalar_part(md[1]));
+    const double rd = norm_of(md);
     double r = 0;
     if (rd > 0) {
       double hi = std::isfinite(fold_r2_) ? std::sqrt(fold_r2_) : std::max(1.0, 2 * rd);
@@ -119,36 +200,23 @@ class RadialTangential {
       }
       // The radial solve is only the start of the 2-D Newton below: the
       // tangential terms may carry a valid point's |md| past f(hi).
+      r = rd;
       if (!solve_increasing([this](double x, double& f, double& df) { radial_and_derivative(x, f, df); },
                             std::min(rd, f_hi), 0.0, hi, 0.5 * tolerance, r)) {
         return false;
       }
     }
-    m = rd > 0 ? Vec2<S>(md * S(r / rd)) : md;
-    Mat22<S> J;
+    m = rd > 0 ? Vec2<double>(md * (r / rd)) : md;
     for (int it = 0; it < kMaxIterations; ++it) {
-      const Vec2<S> residual = distort(m, &J) - md;
-      const double err = std::hypot(scalar_part(residual[0]), scalar_part(residual[1]));
-      if (!std::isfinite(err)) return false;
-      Vec2<S> step = J.inverse() * residual;
-      // Stay inside the valid disc: halve a step that would leave it.
-      for (int h = 0; h < 60 && !valid_r2((m - step).squaredNorm()); ++h) step *= S(0.5);
-      m -= step;  // on the last pass this step also carries dm/dmd for Jets
-      if (err <= tolerance) {
-        if (d_md_d_m) *d_md_d_m = J;
-        return valid_r2(m.squaredNorm());
-      }
+      const Vec2<double> residual = distort_with<double>(cd_, m, &J, nullptr) - md;
+      const double error = norm_of(residual);
+      if (!std::isfinite(error)) return false;
+      Vec2<double> step = J.inverse() * residual;
+      for (int h = 0; h < 60 && !valid_r2((m - step).squaredNorm()); ++h) step *= 0.5;
+      m -= step;
+      if (error <= tolerance) return valid_r2(m.squaredNorm());
     }
     return false;
-  }
-
- private:
-  using DoubleCoeffs = Eigen::Matrix<double, kNumCoeffs, 1>;
-
-  static DoubleCoeffs values_of(const Coeffs& c) {
-    DoubleCoeffs d;
-    for (int i = 0; i < kNumCoeffs; ++i) d[i] = scalar_part(c[i]);
-    return d;
   }
 
   /// num(s), den(s) of eq. 5 and their derivatives in s = r^2.
@@ -199,9 +267,18 @@ class RadialTangential {
     return fold;
   }
 
+  /// e1, e2 of the radial part's inverse series r = rd (1 + e1 rd^2 + e2 rd^4):
+  /// D(r) = 1 + a1 r^2 + a2 r^4 + O(r^6) with a1 = k1 - k4 and
+  /// a2 = k2 - k5 - k4 a1 (eq. 5 expanded), reverted: e1 = -a1, e2 = 3 a1^2 - a2.
+  static std::array<double, 2> compute_inverse_series(const DoubleCoeffs& c) {
+    const double a1 = c[0] - c[3], a2 = c[1] - c[4] - c[3] * a1;
+    return {-a1, 3 * a1 * a1 - a2};
+  }
+
   Coeffs c_;
-  DoubleCoeffs cd_;  // c_ without derivative parts, for the double-only searches
+  DoubleCoeffs cd_;  // c_ without derivative parts, for the double-only solves and searches
   double fold_r2_;
+  std::array<double, 2> inverse_series_;
 };
 
 }  // namespace conica::detail
