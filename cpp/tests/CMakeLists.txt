@@ -22,3 +22,7 @@ target_compile_options(conica_model_tests PRIVATE
 gtest_discover_tests(conica_model_tests DISCOVERY_TIMEOUT 60)
 add_subdirectory(calib)
 add_subdirectory(geometry)
+
+# The iterative unprojections (ucmd, pinhole, kb4) where their solvers change
+# strategy: far out, next to the fold, with Jet parameters.
+target_sources(conica_model_tests PRIVATE iterative_unproject_test.cpp)

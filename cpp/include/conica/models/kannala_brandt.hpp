@@ -16,6 +16,7 @@
 #include <array>
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "conica/models/detail/fold.hpp"
 #include "conica/models/detail/intrinsics.hpp"
@@ -43,7 +44,8 @@ class KannalaBrandt4 {
   explicit KannalaBrandt4(const Params& params)
       : params_(params),
         theta_max_(compute_theta_max(params)),
-        theta_d_max_(theta_d_of(params, theta_max_)) {}
+        theta_d_max_(theta_d_of(params, theta_max_)),
+        inverse_series_(compute_inverse_series(params)) {}
   const Params& params() const { return params_; }
 
   static bool params_valid(const Params& p, std::string* why = nullptr) {
@@ -121,10 +123,12 @@ class KannalaBrandt4 {
 
   bool unproject(const Vec2<Scalar>& uv, Vec3<Scalar>& ray, Mat32<Scalar>* d_ray_d_uv = nullptr) const {
     using std::cos;
+    using std::sin;
     using std::sqrt;
     const Vec2<Scalar> m = detail::normalized_from_pixel(params_, uv);
     const Scalar td2 = m.squaredNorm();  // theta_d^2
-    Scalar t2, theta;                    // theta^2 and, away from the axis, theta
+    // ray = (s mx, s my, cos theta) with s = sin(theta) / theta_d = sinc(theta) / P(theta).
+    Scalar t2, theta, s, cos_theta;  // theta^2 and (away from the axis) theta
     const bool near_axis = td2 < Scalar(kSmallAngle * kSmallAngle);
     if (near_axis) {
       // theta P(theta) = theta_d solved for theta^2 from theta_d^2 alone,
@@ -139,22 +143,27 @@ class KannalaBrandt4 {
         t2 -= (t2 * P * P - td2) / (P * P + t2 * P * poly_derivative_over_theta(t2));
       }
       theta = Scalar(0);  // not used near the axis
-    } else if (!solve_theta(sqrt(td2), theta)) {
-      ray.setConstant(detail::quiet_nan<Scalar>());
-      return false;
+      Scalar sinc, dsinc_over_theta;
+      sinc_cos(near_axis, t2, theta, sinc, dsinc_over_theta, cos_theta);
+      s = sinc / poly(t2);
     } else {
+      // 1 / theta_d taken here, where the division overlaps the solve.
+      const Scalar theta_d = sqrt(td2), inv_theta_d = Scalar(1) / theta_d;
+      if (!solve_theta(theta_d, detail::scalar_part(td2), theta)) {
+        ray.setConstant(detail::quiet_nan<Scalar>());
+        return false;
+      }
       t2 = theta * theta;
+      s = sin(theta) * inv_theta_d;
+      cos_theta = cos(theta);
     }
-    // ray = (s mx, s my, cos theta) with s = sin(theta) / theta_d = sinc(theta) / P(theta).
-    const Scalar P = poly(t2);
-    Scalar sinc, dsinc_over_theta, cos_theta;
-    sinc_cos(near_axis, t2, theta, sinc, dsinc_over_theta, cos_theta);
-    const Scalar s = sinc / P;
     ray << s * m[0], s * m[1], cos_theta;
     if (d_ray_d_uv) {
       // d theta / d theta_d = 1 / f' with f' = d theta_d / d theta;
       // (ds/dtheta) / theta = (dsinc_over_theta P - sinc Q) / P^2.
-      const Scalar Q = poly_derivative_over_theta(t2);
+      Scalar sinc, dsinc_over_theta, unused_cos;
+      sinc_cos(near_axis, t2, theta, sinc, dsinc_over_theta, unused_cos);
+      const Scalar P = poly(t2), Q = poly_derivative_over_theta(t2);
       const Scalar f_prime = P + t2 * Q;
       const Scalar ds_over_theta = (dsinc_over_theta * P - sinc * Q) / (P * P);
       // d s / d m_j = (ds/dtheta) (1 / f') m_j / theta_d = ds_over_theta / (P f') m_j
@@ -224,37 +233,60 @@ class KannalaBrandt4 {
   }
 
   /// theta in [0, theta_max) with theta_d(theta) = target, by the safeguarded
-  /// 1-D solver on doubles, then one Newton step in Scalar (which for Jets
-  /// carries d theta / d target = 1 / theta_d'(theta)).
-  bool solve_theta(const Scalar& target, Scalar& theta) const {
+  /// 1-D solver on doubles from the inverse series of theta_d (over an image
+  /// two or three evaluations of theta_d); for Jets then one Newton step in
+  /// Scalar, which carries d theta / d target = 1 / theta_d'(theta) and the
+  /// derivatives in k1..k4. `target2` is target^2 (so that the first guess
+  /// need not wait for the square root).
+  bool solve_theta(const Scalar& target, double target2, Scalar& theta) const {
     const double want = detail::scalar_part(target);
     if (!(want < theta_d_max_)) return false;
     const double tol = detail::normalized_tolerance<Scalar>(
         std::max(detail::scalar_part(params_[0]), detail::scalar_part(params_[1])), want);
-    double t;
+    const std::array<double, 4>& e = inverse_series_;
+    const double target4 = target2 * target2;
+    double t = want * ((1 + e[0] * target2) + target4 * ((e[1] + e[2] * target2) + target4 * e[3]));
     auto f_and_df = [this](double x, double& f, double& df) {
       f = theta_d_of(params_, x);
       df = d_theta_d_of(params_, x);
     };
     if (!detail::solve_increasing(f_and_df, want, 0.0, theta_max_, 0.5 * tol, t)) return false;
-    const Scalar t0(t), t2 = t0 * t0;
-    theta = t0 - (t0 * poly(t2) - target) / (poly(t2) + t2 * poly_derivative_over_theta(t2));
+    if constexpr (std::is_floating_point_v<Scalar>) {
+      theta = Scalar(t);
+    } else {
+      const Scalar t0(t), t2 = t0 * t0;
+      theta = t0 - (t0 * poly(t2) - target) / (poly(t2) + t2 * poly_derivative_over_theta(t2));
+    }
     return true;
   }
 
   /// theta_d(theta) and d theta_d / d theta on double values (for the
-  /// precomputed limits and the 1-D solve; the Scalar path uses poly()).
+  /// precomputed limits and the 1-D solve; the Scalar path uses poly()). The
+  /// polynomials in t2 are in Estrin's form, (1 + k1 t2) + t2^2 ((k2 + k3 t2)
+  /// + t2^2 k4): the same terms as Horner's, in two short chains of
+  /// dependent operations instead of one long one (the solve waits on them).
   static double theta_d_of(const Params& p, double theta) {
-    const double t2 = theta * theta;
-    double q = 0;
-    for (int i = 7; i >= 4; --i) q = t2 * (detail::scalar_part(p[i]) + q);
-    return theta * (1 + q);
+    const double t2 = theta * theta, t4 = t2 * t2;
+    const double k1 = detail::scalar_part(p[4]), k2 = detail::scalar_part(p[5]), k3 = detail::scalar_part(p[6]),
+                 k4 = detail::scalar_part(p[7]);
+    return theta * ((1 + k1 * t2) + t4 * ((k2 + k3 * t2) + t4 * k4));
   }
   static double d_theta_d_of(const Params& p, double theta) {
-    const double t2 = theta * theta;
-    double q = 0;
-    for (int i = 7; i >= 4; --i) q = t2 * ((2 * (i - 4) + 3) * detail::scalar_part(p[i]) + q);
-    return 1 + q;
+    const double t2 = theta * theta, t4 = t2 * t2;
+    const double k1 = detail::scalar_part(p[4]), k2 = detail::scalar_part(p[5]), k3 = detail::scalar_part(p[6]),
+                 k4 = detail::scalar_part(p[7]);
+    return (1 + 3 * k1 * t2) + t4 * ((5 * k2 + 7 * k3 * t2) + t4 * (9 * k4));
+  }
+
+  /// e1..e4 of theta = theta_d (1 + e1 theta_d^2 + ... + e4 theta_d^8), the
+  /// reversion of theta_d = theta + k1 theta^3 + ... + k4 theta^9 to that order
+  /// (substituting one series into the other leaves theta_d + O(theta_d^11)).
+  /// Only a first guess: far out it diverges, and the solver clamps it.
+  static std::array<double, 4> compute_inverse_series(const Params& p) {
+    const double a = detail::scalar_part(p[4]), b = detail::scalar_part(p[5]), c = detail::scalar_part(p[6]),
+                 d = detail::scalar_part(p[7]);
+    return {-a, 3 * a * a - b, -12 * a * a * a + 8 * a * b - c,
+            55 * a * a * a * a - 55 * a * a * b + 5 * b * b + 10 * a * c - d};
   }
 
   static double compute_theta_max(const Params& p) {
@@ -266,6 +298,7 @@ class KannalaBrandt4 {
   Params params_;
   double theta_max_;    // the largest valid ray angle
   double theta_d_max_;  // theta_d(theta_max_): the largest |m| that unprojects
+  std::array<double, 4> inverse_series_;  // the first guess of solve_theta
 };
 
 }  // namespace conica

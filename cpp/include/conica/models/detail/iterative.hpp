@@ -22,25 +22,43 @@ double normalized_tolerance(double f, double scale) {
   return std::max(kUnprojectTolerancePx / f, 8 * double(std::numeric_limits<Base>::epsilon()) * (1 + scale));
 }
 
-/// Solves f(x) = target > 0 for x in [lo, hi], where f is increasing and
-/// positive on (lo, hi] and f(lo) <= target <= f(hi). Newton's method on
-/// log f against log x (which a power law such as a distortion polynomial far
-/// out makes nearly linear, so it converges in a few steps from any start),
-/// kept inside a shrinking bracket by bisection. `f_and_df(x, f, df)`
-/// evaluates f and f'. Returns false if |f(x) - target| <= tol is not reached.
+/// Solves f(x) = target > 0 for x in (lo, hi), where f is increasing and
+/// positive on (lo, hi] and f(lo) <= target <= f(hi), from the first guess
+/// `root`, and leaves the solution in `root`. `f_and_df(x, f, df)` evaluates
+/// f and f'. Returns false if |f(root) - target| <= tol is not reached.
+///
+/// Each step is Newton's method in x (a polynomial and its derivative: cheap,
+/// and quadratic once f is nearly linear over the step, as it is over an
+/// image) while the residual is below half the target and shrinking. Far
+/// from the root, where a distortion polynomial is a power law and a plain
+/// step shrinks an overshoot by only 1 - 1/degree, the step is Newton's on
+/// log f against log x instead (exact for a power law: a far-field pinhole
+/// ray converges in a few steps, not hundreds). Either step is kept inside
+/// the shrinking bracket by bisection. Every iterate lies inside the open
+/// bracket (a guess outside it, or on one of its ends, starts from its middle
+/// instead), so that the solution also lies in an open valid region such as
+/// kb4's theta < theta_max.
 template <typename F>
-bool solve_increasing(F&& f_and_df, double target, double lo, double hi, double tol, double& x) {
+bool solve_increasing(F&& f_and_df, double target, double lo, double hi, double tol, double& root) {
   constexpr int kMaxIterations = 200;
-  x = std::clamp(target, lo, hi);  // the identity is the natural first guess
-  if (!(x > 0)) x = 0.5 * (lo + hi);
-  double f, df;
+  // Plain steps while |f - target| < kPlainStepResidual * target: there f is
+  // within a factor 2 of its root value, where Newton is already quadratic.
+  constexpr double kPlainStepResidual = 0.5;
+  double x = root;
+  if (!(x > lo && x < hi)) x = lo > 0 ? std::sqrt(lo * hi) : 0.5 * hi;
+  double f, df, previous_error = std::numeric_limits<double>::infinity();
   for (int it = 0; it < kMaxIterations; ++it) {
     f_and_df(x, f, df);
-    const double residual = f - target;
-    if (std::abs(residual) <= tol) return true;
+    const double residual = f - target, error = std::abs(residual);
+    if (error <= tol) {
+      root = x;
+      return true;
+    }
     (residual > 0 ? hi : lo) = x;
-    // Newton on log f(e^u) = log target: u <- u - log(f / target) / (x f' / f).
-    const double next = x * std::exp(-std::log(f / target) * f / (x * df));
+    const bool plain = error < kPlainStepResidual * target && error < previous_error;
+    previous_error = error;
+    // Log space: Newton on log f(e^u) = log target, u <- u - log(f / target) / (x f' / f).
+    const double next = plain ? x - residual / df : x * std::exp(-std::log(f / target) * f / (x * df));
     if (next > lo && next < hi) {
       x = next;
     } else {
@@ -49,6 +67,7 @@ bool solve_increasing(F&& f_and_df, double target, double lo, double hi, double 
     if (hi - lo <= 4 * std::numeric_limits<double>::epsilon() * hi) break;
   }
   f_and_df(x, f, df);
+  root = x;
   return std::abs(f - target) <= tol;
 }
 
