@@ -155,6 +155,26 @@ def test_pixels_without_a_ray_are_flagged_and_nan(sample):
     assert np.isnan(d_ray[~valid]).all()
 
 
+NAN, INF = math.nan, math.inf
+NON_FINITE_POINTS = np.array([[NAN, NAN, NAN], [NAN, 0, 1], [0, NAN, 1], [0, 0, NAN], [INF, 0, 1], [0, INF, 1],
+                              [-INF, 0, 1], [INF, INF, INF], [1, 1, -INF], [0, 0, INF]])
+NON_FINITE_PIXELS = np.array([[NAN, NAN], [NAN, 1], [1, NAN], [INF, 0], [0, INF], [-INF, -INF], [1e300, 1e300]])
+
+
+def test_non_finite_points_are_invalid_or_project_finitely(sample):
+    # NaN marks a missing detection, inf a point at infinity: flagged invalid
+    # (NaN pixel), or, where the model resolves the direction, a finite pixel.
+    uv, valid = sample.camera().project(NON_FINITE_POINTS)
+    assert np.isfinite(uv[valid]).all() and np.isnan(uv[~valid]).all()
+    assert not valid[np.isnan(NON_FINITE_POINTS).any(axis=1)].any()
+
+
+def test_non_finite_pixels_are_invalid_or_unproject_finitely(sample):
+    rays, valid = sample.camera().unproject(NON_FINITE_PIXELS)
+    assert np.isfinite(rays[valid]).all() and np.isnan(rays[~valid]).all()
+    assert not valid[np.isnan(NON_FINITE_PIXELS).any(axis=1)].any()
+
+
 @pytest.mark.parametrize("sample_id", ["pinhole-plain", "pinhole-rational", "eucm-alpha0", "ucm-xi0"])
 def test_perspective_models_reject_rays_at_and_behind_90(sample_id):
     cam = SAMPLES[sample_id].camera()

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <variant>
@@ -50,6 +51,36 @@ TYPED_TEST(EdgeCases, TheOriginIsInvalid) {
     EXPECT_FALSE(cam.valid(Vec3d::Zero())) << s.name;
     EXPECT_FALSE(cam.project(Vec3d::Zero(), uv)) << s.name;
     EXPECT_TRUE(all_nan(uv)) << s.name << " uv=" << str(uv);
+  }
+}
+
+// Missing detections are often NaN, and points at infinity inf: a model
+// must flag them invalid (with NaN outputs) unless it maps them to a finite
+// result, never report a NaN result as valid.
+TYPED_TEST(EdgeCases, NonFiniteInputsAreInvalidOrMapToFiniteResults) {
+  using Model = TypeParam;
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const std::vector<Vec3d> points = {{nan, nan, nan}, {nan, 0, 1}, {0, nan, 1}, {0, 0, nan}, {inf, 0, 1},
+                                     {0, inf, 1},     {-inf, 0, 1}, {inf, inf, inf}, {1, 1, -inf}, {0, 0, inf}};
+  const std::vector<Vec2d> pixels = {{nan, nan}, {nan, 1}, {1, nan}, {inf, 0}, {0, inf}, {-inf, -inf}, {1e300, 1e300}};
+  for (const Sample& s : SamplesOf<Model>::get()) {
+    const Model cam = make_model<Model>(s);
+    for (const Vec3d& X : points) {
+      Vec2d uv;
+      const bool ok = cam.project(X, uv);
+      EXPECT_TRUE(ok ? uv.allFinite() : all_nan(uv)) << s.name << " X=" << str(X) << " uv=" << str(uv);
+      if (X.hasNaN()) {
+        EXPECT_FALSE(ok) << s.name << " X=" << str(X);
+      }
+    }
+    for (const Vec2d& uv : pixels) {
+      Vec3d ray;
+      const bool ok = cam.unproject(uv, ray);
+      EXPECT_TRUE(ok ? ray.allFinite() : all_nan(ray)) << s.name << " uv=" << str(uv) << " ray=" << str(ray);
+      if (uv.hasNaN()) {
+        EXPECT_FALSE(ok) << s.name << " uv=" << str(uv);
+      }
+    }
   }
 }
 

@@ -24,6 +24,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "conica/models/detail/eucm_lift.hpp"
@@ -142,7 +143,8 @@ class DoubleSphere {
  private:
   bool valid_given(const Scalar& d1, const Scalar& zeta, const Scalar& d2) const {
     const Scalar alpha = params_[5];
-    if (!(d1 > Scalar(0) && d2 > Scalar(0))) return false;
+    // d1 = |X| is NaN or infinite exactly where X is not finite: invalid.
+    if (!(d1 > Scalar(0) && d1 < Scalar(std::numeric_limits<double>::infinity()) && d2 > Scalar(0))) return false;
     if (alpha <= Scalar(0.5)) return zeta * (Scalar(1) - alpha) > -alpha * d2;  // den > 0
     return zeta * alpha >= -(Scalar(1) - alpha) * d2;  // not past the widest point
   }

@@ -20,6 +20,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "conica/models/detail/eucm_lift.hpp"
@@ -134,7 +135,8 @@ class EUCM {
 
  private:
   bool valid_given_eta(const Vec3<Scalar>& X, const Scalar& eta) const {
-    if (!(eta > Scalar(0))) return false;
+    // eta is NaN or infinite exactly where X is not finite: invalid (docs/conventions.md).
+    if (!(eta > Scalar(0) && eta < Scalar(std::numeric_limits<double>::infinity()))) return false;
     const Scalar alpha = params_[4];
     if (alpha <= Scalar(0.5)) return true;
     // z / eta >= (alpha - 1) / (2 alpha - 1), multiplied through by the positive eta (2 alpha - 1).

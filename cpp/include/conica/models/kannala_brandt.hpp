@@ -15,6 +15,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <type_traits>
 
@@ -81,7 +82,8 @@ class KannalaBrandt4 {
     } else {
       const Scalar r = sqrt(r2);
       const Scalar theta = atan2(r, z);
-      if (!(r > Scalar(0) || z > Scalar(0)) || !(theta < Scalar(theta_max_))) {
+      // r and z infinite leave no direction (theta / r would be 0 * inf).
+      if (!(r > Scalar(0) || z > Scalar(0)) || !(theta < Scalar(theta_max_)) || !(r < Scalar(std::numeric_limits<double>::infinity()))) {
         uv.setConstant(detail::quiet_nan<Scalar>());
         return false;
       }

@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "conica/models/detail/intrinsics.hpp"
@@ -90,7 +91,7 @@ class UCM {
     const Vec2<Scalar> m = detail::normalized_from_pixel(params_, uv);
     const Scalar r2 = m.squaredNorm();
     const Scalar disc = Scalar(1) + (Scalar(1) - xi * xi) * r2;
-    if (disc < Scalar(0)) {
+    if (!(disc >= Scalar(0) && r2 < Scalar(std::numeric_limits<double>::infinity()))) {  // fails for a NaN or infinite pixel too
       ray.setConstant(detail::quiet_nan<Scalar>());
       return false;
     }
@@ -118,7 +119,8 @@ class UCM {
  private:
   bool valid_given_rho(const Vec3<Scalar>& X, const Scalar& rho) const {
     const Scalar xi = params_[4];
-    if (!(X[2] + xi * rho > Scalar(0))) return false;
+    // rho is NaN or infinite exactly where X is not finite: invalid (docs/conventions.md).
+    if (!(X[2] + xi * rho > Scalar(0) && rho < Scalar(std::numeric_limits<double>::infinity()))) return false;
     return xi <= Scalar(1) || xi * X[2] + rho >= Scalar(0);  // z / rho >= -1 / xi
   }
 
