@@ -69,6 +69,7 @@ TYPED_TEST(EdgeCases, NonFiniteInputsAreInvalidOrMapToFiniteResults) {
       Vec2d uv;
       const bool ok = cam.project(X, uv);
       EXPECT_TRUE(ok ? uv.allFinite() : all_nan(uv)) << s.name << " X=" << str(X) << " uv=" << str(uv);
+      EXPECT_EQ(cam.valid(X), ok) << s.name << " X=" << str(X);
       if (X.hasNaN()) {
         EXPECT_FALSE(ok) << s.name << " X=" << str(X);
       }

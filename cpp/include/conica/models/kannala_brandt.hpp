@@ -60,7 +60,8 @@ class KannalaBrandt4 {
     using std::atan2;
     using std::sqrt;
     const Scalar r = sqrt(X[0] * X[0] + X[1] * X[1]);
-    return (r > Scalar(0) || X[2] > Scalar(0)) && atan2(r, X[2]) < Scalar(theta_max_);
+    return (r > Scalar(0) || X[2] > Scalar(0)) && atan2(r, X[2]) < Scalar(theta_max_) &&
+           r < Scalar(std::numeric_limits<double>::infinity());
   }
 
   bool project(const Vec3<Scalar>& X, Vec2<Scalar>& uv, Mat23<Scalar>* d_uv_d_X = nullptr,
