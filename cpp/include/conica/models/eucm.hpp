@@ -135,7 +135,7 @@ class EUCM {
 
  private:
   bool valid_given_eta(const Vec3<Scalar>& X, const Scalar& eta) const {
-    // eta is NaN or infinite exactly where X is not finite: invalid (docs/conventions.md).
+    // eta is NaN or infinite where X is not finite (or |X|^2 overflows): invalid (docs/conventions.md).
     if (!(eta > Scalar(0) && eta < Scalar(std::numeric_limits<double>::infinity()))) return false;
     const Scalar alpha = params_[4];
     if (alpha <= Scalar(0.5)) return true;

@@ -84,7 +84,8 @@ class KannalaBrandt4 {
       const Scalar r = sqrt(r2);
       const Scalar theta = atan2(r, z);
       // r and z infinite leave no direction (theta / r would be 0 * inf).
-      if (!(r > Scalar(0) || z > Scalar(0)) || !(theta < Scalar(theta_max_)) || !(r < Scalar(std::numeric_limits<double>::infinity()))) {
+      if (!(r > Scalar(0) || z > Scalar(0)) || !(theta < Scalar(theta_max_)) ||
+          !(r < Scalar(std::numeric_limits<double>::infinity()))) {
         uv.setConstant(detail::quiet_nan<Scalar>());
         return false;
       }

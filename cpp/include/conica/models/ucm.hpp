@@ -91,7 +91,8 @@ class UCM {
     const Vec2<Scalar> m = detail::normalized_from_pixel(params_, uv);
     const Scalar r2 = m.squaredNorm();
     const Scalar disc = Scalar(1) + (Scalar(1) - xi * xi) * r2;
-    if (!(disc >= Scalar(0) && r2 < Scalar(std::numeric_limits<double>::infinity()))) {  // fails for a NaN or infinite pixel too
+    // Fails for a NaN or infinite pixel too.
+    if (!(disc >= Scalar(0) && r2 < Scalar(std::numeric_limits<double>::infinity()))) {
       ray.setConstant(detail::quiet_nan<Scalar>());
       return false;
     }
@@ -119,7 +120,7 @@ class UCM {
  private:
   bool valid_given_rho(const Vec3<Scalar>& X, const Scalar& rho) const {
     const Scalar xi = params_[4];
-    // rho is NaN or infinite exactly where X is not finite: invalid (docs/conventions.md).
+    // rho is NaN or infinite where X is not finite (or |X|^2 overflows): invalid (docs/conventions.md).
     if (!(X[2] + xi * rho > Scalar(0) && rho < Scalar(std::numeric_limits<double>::infinity()))) return false;
     return xi <= Scalar(1) || xi * X[2] + rho >= Scalar(0);  // z / rho >= -1 / xi
   }
