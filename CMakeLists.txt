@@ -29,6 +29,19 @@ add_library(conica::calib ALIAS conica_calib)
 target_link_libraries(conica_calib PUBLIC conica Ceres::ceres)
 set_target_properties(conica_calib PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# The binding's AVX-512 EUCM batch kernels (cpp/python/eucm_avx512.hpp), for
+# the Python module and the benchmarks that time its loops. Chosen at run time
+# by CPU; where the compiler has no AVX-512 they compile to "not available".
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag("-mavx512f -mfma -mbmi2" CONICA_HAVE_AVX512)
+add_library(conica_eucm_avx512 STATIC cpp/python/eucm_avx512.cpp)
+target_link_libraries(conica_eucm_avx512 PUBLIC conica)
+set_target_properties(conica_eucm_avx512 PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(CONICA_HAVE_AVX512)
+  # -ffp-contract=off: no fused multiply-adds, so the kernels round as the scalar model does.
+  target_compile_options(conica_eucm_avx512 PRIVATE -mavx512f -mfma -mbmi2 -ffp-contract=off)
+endif()
+
 option(CONICA_BUILD_TESTS "Build the GoogleTest suite" OFF)
 option(CONICA_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 
@@ -40,7 +53,7 @@ if(SKBUILD)
   nanobind_add_module(_core NB_STATIC NOMINSIZE cpp/python/module.cpp cpp/python/calib_bindings.cpp
     cpp/python/geometry_bindings.cpp)
   find_package(Threads REQUIRED)
-  target_link_libraries(_core PRIVATE conica conica_calib Threads::Threads)
+  target_link_libraries(_core PRIVATE conica conica_calib conica_eucm_avx512 Threads::Threads)
   install(TARGETS _core LIBRARY DESTINATION conica)
 endif()
 

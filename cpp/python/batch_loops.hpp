@@ -1,7 +1,8 @@
 // cpp/python/batch_loops.hpp — the loops behind conica._core's batch calls:
 // one model over n rows of contiguous float64 arrays, split across the cores
-// when the batch is large. module.cpp binds them; benchmarks/bench_models.cpp
-// times the same functions, so the C++ numbers are those of the Python calls.
+// when the batch is large, with EUCM's AVX-512 kernels where the CPU has them.
+// module.cpp binds them; benchmarks/bench_models.cpp times the same
+// functions, so the C++ numbers are those of the Python calls.
 #pragma once
 
 #include <Eigen/Core>
@@ -9,9 +10,11 @@
 #include <algorithm>
 #include <cstddef>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "conica/types.hpp"
+#include "eucm_avx512.hpp"
 
 namespace conica_python {
 
@@ -43,6 +46,12 @@ void parallel_rows(std::size_t n, Body&& body) {
 template <typename Camera>
 void project_rows(const Camera& c, const double* X, std::size_t n, double* uv, bool* valid) {
   parallel_rows(n, [&](std::size_t begin, std::size_t end) {
+    if constexpr (std::is_same_v<Camera, conica::EUCM<double>>) {
+      if (eucm_avx512_available()) {
+        eucm_project_avx512(c, X + 3 * begin, end - begin, uv + 2 * begin, valid + begin);
+        return;
+      }
+    }
     for (std::size_t i = begin; i < end; ++i) {
       conica::Vec2<double> q;
       valid[i] = c.project(Eigen::Map<const conica::Vec3<double>>(X + 3 * i), q);
@@ -56,6 +65,12 @@ void project_rows(const Camera& c, const double* X, std::size_t n, double* uv, b
 template <typename Camera>
 void unproject_rows(const Camera& c, const double* uv, std::size_t n, double* rays, bool* valid) {
   parallel_rows(n, [&](std::size_t begin, std::size_t end) {
+    if constexpr (std::is_same_v<Camera, conica::EUCM<double>>) {
+      if (eucm_avx512_available()) {
+        eucm_unproject_avx512(c, uv + 2 * begin, end - begin, rays + 3 * begin, valid + begin);
+        return;
+      }
+    }
     for (std::size_t i = begin; i < end; ++i) {
       conica::Vec3<double> r;
       valid[i] = c.unproject(Eigen::Map<const conica::Vec2<double>>(uv + 2 * i), r);

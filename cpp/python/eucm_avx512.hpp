@@ -1,0 +1,27 @@
+// cpp/python/eucm_avx512.hpp — EUCM's batch project and unproject eight
+// points at a time with AVX-512, for the binding's loops (batch_loops.hpp).
+// The same equations as conica/models/eucm.hpp (eq. 11, 20, 37-39) in the
+// same order of operations: the same pixels, rays and validity, bit for bit.
+#pragma once
+
+#include <cstddef>
+
+#include "conica/models/eucm.hpp"
+
+namespace conica_python {
+
+/// Whether this CPU runs the kernels below (AVX-512F and BMI2), and this
+/// build has them.
+bool eucm_avx512_available();
+
+/// uv (n x 2) and valid (n) of the points X (n x 3), as EUCM::project.
+/// Only where eucm_avx512_available().
+void eucm_project_avx512(const conica::EUCM<double>& camera, const double* X, std::size_t n, double* uv,
+                         bool* valid);
+
+/// rays (n x 3) and valid (n) of the pixels uv (n x 2), as EUCM::unproject.
+/// Only where eucm_avx512_available().
+void eucm_unproject_avx512(const conica::EUCM<double>& camera, const double* uv, std::size_t n, double* rays,
+                           bool* valid);
+
+}  // namespace conica_python
