@@ -166,6 +166,10 @@ def python_tables(rows: List[peers.Row], portable: CppRun, n_points: int) -> Lis
         f"{int(portable.context.get('conica_large_batch_size', '0')):,} points on "
         f"{portable.context.get('conica_threads', '?')} threads as Python runs it, in wall time. Where "
         "conica's Python time is far above the first, the time goes to memory, not to the model.",
+        "- conica's EUCM batch calls run AVX-512 kernels, eight rows at a time, where the CPU has AVX-512F "
+        "and BMI2 (`cpp/python/eucm_avx512.cpp`; bit for bit the scalar model's results, "
+        "tests/test_eucm_batch_kernel.py); so does \"C++ loop, large batch\". \"C++ loop\" is the scalar "
+        "model, what a C++ user of the headers runs.",
         "- OpenCV's `projectPoints` functions compute their Jacobian (2n x 15 to 18) whenever they are "
         "called from Python; conica's project and project + Jacobians are both timed against that call.",
         "- pycolmap's `cam_from_img` and OpenCV's `undistortPoints` return (x/z, y/z), conica unit rays; "
