@@ -43,6 +43,13 @@ S quiet_nan() {
   return S(std::numeric_limits<double>::quiet_NaN());
 }
 
+/// Whether the value of x is neither infinite nor NaN (the models' test for
+/// non-finite input, docs/conventions.md).
+template <typename S>
+bool is_finite(const S& x) {
+  return std::isfinite(scalar_part(x));
+}
+
 /// Normalises p and, when asked, gives d(p/|p|)/dp = (I - n n^T) / |p|.
 template <typename S>
 Vec3<S> normalized(const Vec3<S>& p, Eigen::Matrix<S, 3, 3>* d_n_d_p) {

@@ -24,7 +24,6 @@
 
 #include <array>
 #include <cmath>
-#include <limits>
 #include <string>
 
 #include "conica/models/detail/eucm_lift.hpp"
@@ -144,7 +143,7 @@ class DoubleSphere {
   bool valid_given(const Scalar& d1, const Scalar& zeta, const Scalar& d2) const {
     const Scalar alpha = params_[5];
     // d1 = |X| is NaN or infinite where X is not finite (or |X|^2 overflows): invalid.
-    if (!(d1 > Scalar(0) && d1 < Scalar(std::numeric_limits<double>::infinity()) && d2 > Scalar(0))) return false;
+    if (!(d1 > Scalar(0) && detail::is_finite(d1) && d2 > Scalar(0))) return false;
     if (alpha <= Scalar(0.5)) return zeta * (Scalar(1) - alpha) > -alpha * d2;  // den > 0
     return zeta * alpha >= -(Scalar(1) - alpha) * d2;  // not past the widest point
   }

@@ -20,7 +20,6 @@
 
 #include <array>
 #include <cmath>
-#include <limits>
 #include <string>
 
 #include "conica/models/detail/eucm_lift.hpp"
@@ -136,7 +135,7 @@ class EUCM {
  private:
   bool valid_given_eta(const Vec3<Scalar>& X, const Scalar& eta) const {
     // eta is NaN or infinite where X is not finite (or |X|^2 overflows): invalid (docs/conventions.md).
-    if (!(eta > Scalar(0) && eta < Scalar(std::numeric_limits<double>::infinity()))) return false;
+    if (!(eta > Scalar(0) && detail::is_finite(eta))) return false;
     const Scalar alpha = params_[4];
     if (alpha <= Scalar(0.5)) return true;
     // z / eta >= (alpha - 1) / (2 alpha - 1), multiplied through by the positive eta (2 alpha - 1).

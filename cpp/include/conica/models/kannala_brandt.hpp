@@ -15,7 +15,6 @@
 
 #include <array>
 #include <cmath>
-#include <limits>
 #include <string>
 #include <type_traits>
 
@@ -61,7 +60,7 @@ class KannalaBrandt4 {
     using std::sqrt;
     const Scalar r = sqrt(X[0] * X[0] + X[1] * X[1]);
     return (r > Scalar(0) || X[2] > Scalar(0)) && atan2(r, X[2]) < Scalar(theta_max_) &&
-           r < Scalar(std::numeric_limits<double>::infinity());
+           detail::is_finite(r);
   }
 
   bool project(const Vec3<Scalar>& X, Vec2<Scalar>& uv, Mat23<Scalar>* d_uv_d_X = nullptr,
@@ -84,8 +83,7 @@ class KannalaBrandt4 {
       const Scalar r = sqrt(r2);
       const Scalar theta = atan2(r, z);
       // r and z infinite leave no direction (theta / r would be 0 * inf).
-      if (!(r > Scalar(0) || z > Scalar(0)) || !(theta < Scalar(theta_max_)) ||
-          !(r < Scalar(std::numeric_limits<double>::infinity()))) {
+      if (!(r > Scalar(0) || z > Scalar(0)) || !(theta < Scalar(theta_max_)) || !detail::is_finite(r)) {
         uv.setConstant(detail::quiet_nan<Scalar>());
         return false;
       }

@@ -16,7 +16,6 @@
 
 #include <array>
 #include <cmath>
-#include <limits>
 #include <string>
 
 #include "conica/models/detail/intrinsics.hpp"
@@ -92,7 +91,7 @@ class UCM {
     const Scalar r2 = m.squaredNorm();
     const Scalar disc = Scalar(1) + (Scalar(1) - xi * xi) * r2;
     // Fails for a NaN or infinite pixel too.
-    if (!(disc >= Scalar(0) && r2 < Scalar(std::numeric_limits<double>::infinity()))) {
+    if (!(disc >= Scalar(0) && detail::is_finite(r2))) {
       ray.setConstant(detail::quiet_nan<Scalar>());
       return false;
     }
@@ -121,7 +120,7 @@ class UCM {
   bool valid_given_rho(const Vec3<Scalar>& X, const Scalar& rho) const {
     const Scalar xi = params_[4];
     // rho is NaN or infinite where X is not finite (or |X|^2 overflows): invalid (docs/conventions.md).
-    if (!(X[2] + xi * rho > Scalar(0) && rho < Scalar(std::numeric_limits<double>::infinity()))) return false;
+    if (!(X[2] + xi * rho > Scalar(0) && detail::is_finite(rho))) return false;
     return xi <= Scalar(1) || xi * X[2] + rho >= Scalar(0);  // z / rho >= -1 / xi
   }
 

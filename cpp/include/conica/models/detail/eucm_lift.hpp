@@ -4,7 +4,6 @@
 #pragma once
 
 #include <cmath>
-#include <limits>
 
 #include "conica/types.hpp"
 
@@ -26,7 +25,7 @@ EucmSurfacePoint<S> eucm_surface(const S& alpha, const S& beta, const S& r2) {
   using std::sqrt;
   const S disc = S(1) - (S(2) * alpha - S(1)) * beta * r2;  // eq. 38
   // Written to fail for a NaN or infinite r2 too (docs/conventions.md, non-finite input).
-  if (!(disc >= S(0) && r2 < S(std::numeric_limits<double>::infinity()))) return {false, S(0), S(0), S(0)};
+  if (!(disc >= S(0) && is_finite(r2))) return {false, S(0), S(0), S(0)};
   const S root = sqrt(disc);
   return {true, S(1) - alpha * alpha * beta * r2, alpha * root + S(1) - alpha, root};
 }

@@ -48,7 +48,7 @@ void fill_d_uv_d_params(const VecN<S, N>& params, const Vec2<S>& m,
 template <typename S, int N, typename Names>
 bool check_common_params(const VecN<S, N>& params, const Names& names, std::string* why) {
   for (int i = 0; i < N; ++i) {
-    if (!std::isfinite(scalar_part(params[i]))) {
+    if (!is_finite(params[i])) {
       if (why) *why = std::string(names[i]) + " is not a finite number";
       return false;
     }
