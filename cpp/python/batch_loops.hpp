@@ -46,13 +46,11 @@ void parallel_rows(std::size_t n, Body&& body) {
 template <typename Camera>
 void project_rows(const Camera& c, const double* X, std::size_t n, double* uv, bool* valid) {
   parallel_rows(n, [&](std::size_t begin, std::size_t end) {
+    std::size_t i = begin;
     if constexpr (std::is_same_v<Camera, conica::EUCM<double>>) {
-      if (eucm_avx512_available()) {
-        eucm_project_avx512(c, X + 3 * begin, end - begin, uv + 2 * begin, valid + begin);
-        return;
-      }
+      i += eucm_project_avx512(c, X + 3 * i, end - i, uv + 2 * i, valid + i);
     }
-    for (std::size_t i = begin; i < end; ++i) {
+    for (; i < end; ++i) {
       conica::Vec2<double> q;
       valid[i] = c.project(Eigen::Map<const conica::Vec3<double>>(X + 3 * i), q);
       uv[2 * i] = q[0];
@@ -65,13 +63,11 @@ void project_rows(const Camera& c, const double* X, std::size_t n, double* uv, b
 template <typename Camera>
 void unproject_rows(const Camera& c, const double* uv, std::size_t n, double* rays, bool* valid) {
   parallel_rows(n, [&](std::size_t begin, std::size_t end) {
+    std::size_t i = begin;
     if constexpr (std::is_same_v<Camera, conica::EUCM<double>>) {
-      if (eucm_avx512_available()) {
-        eucm_unproject_avx512(c, uv + 2 * begin, end - begin, rays + 3 * begin, valid + begin);
-        return;
-      }
+      i += eucm_unproject_avx512(c, uv + 2 * i, end - i, rays + 3 * i, valid + i);
     }
-    for (std::size_t i = begin; i < end; ++i) {
+    for (; i < end; ++i) {
       conica::Vec3<double> r;
       valid[i] = c.unproject(Eigen::Map<const conica::Vec2<double>>(uv + 2 * i), r);
       Eigen::Map<conica::Vec3<double>>(rays + 3 * i) = r;

@@ -1,6 +1,6 @@
 // cpp/python/eucm_avx512.cpp — see eucm_avx512.hpp. Built with AVX-512
 // flags where the compiler takes them (CMakeLists.txt), and chosen at run
-// time by CPU; elsewhere eucm_avx512_available() is false. Every operation
+// time by CPU; elsewhere the kernels do no rows. Every operation
 // is the scalar model's, in its order (IEEE division and square root, no
 // fused multiply-add: compiled with -ffp-contract=off), so that the results
 // are the scalar model's bit for bit.
@@ -30,15 +30,16 @@ void store_flags(__mmask8 mask, bool* out) {
   std::memcpy(out, &bytes, sizeof(bytes));
 }
 
-}  // namespace
-
-bool eucm_avx512_available() {
+bool cpu_has_avx512() {
   static const bool available = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("bmi2");
   return available;
 }
 
-void eucm_project_avx512(const conica::EUCM<double>& camera, const double* X, std::size_t n, double* uv,
-                         bool* valid) {
+}  // namespace
+
+std::size_t eucm_project_avx512(const conica::EUCM<double>& camera, const double* X, std::size_t n, double* uv,
+                                bool* valid) {
+  if (!cpu_has_avx512()) return 0;
   const auto& p = camera.params();
   const double alpha = p[4], beta = p[5];
   // EUCM::valid_given_eta: z (2 alpha - 1) >= (alpha - 1) eta where alpha > 0.5;
@@ -72,16 +73,12 @@ void eucm_project_avx512(const conica::EUCM<double>& camera, const double* X, st
     _mm512_storeu_pd(uv + 2 * i + 8, _mm512_permutex2var_pd(u, uv_hi, v));
     store_flags(ok, valid + i);
   }
-  for (; i < n; ++i) {  // the last rows, fewer than eight
-    conica::Vec2<double> q;
-    valid[i] = camera.project(Eigen::Map<const conica::Vec3<double>>(X + 3 * i), q);
-    uv[2 * i] = q[0];
-    uv[2 * i + 1] = q[1];
-  }
+  return i;
 }
 
-void eucm_unproject_avx512(const conica::EUCM<double>& camera, const double* uv, std::size_t n, double* rays,
-                           bool* valid) {
+std::size_t eucm_unproject_avx512(const conica::EUCM<double>& camera, const double* uv, std::size_t n,
+                                  double* rays, bool* valid) {
+  if (!cpu_has_avx512()) return 0;
   const auto& p = camera.params();
   const double alpha = p[4], beta = p[5];
   // The constants of eucm_surface (detail/eucm_lift.hpp) in its order of operations.
@@ -128,18 +125,17 @@ void eucm_unproject_avx512(const conica::EUCM<double>& camera, const double* uv,
     _mm512_storeu_pd(out + 16, _mm512_permutex2var_pd(xy1, out2, rz));
     store_flags(ok, valid + i);
   }
-  for (; i < n; ++i) {  // the last rows, fewer than eight
-    conica::Vec3<double> r;
-    valid[i] = camera.unproject(Eigen::Map<const conica::Vec2<double>>(uv + 2 * i), r);
-    Eigen::Map<conica::Vec3<double>>(rays + 3 * i) = r;
-  }
+  return i;
 }
 
 #else  // this build has no AVX-512 kernels
 
-bool eucm_avx512_available() { return false; }
-void eucm_project_avx512(const conica::EUCM<double>&, const double*, std::size_t, double*, bool*) {}
-void eucm_unproject_avx512(const conica::EUCM<double>&, const double*, std::size_t, double*, bool*) {}
+std::size_t eucm_project_avx512(const conica::EUCM<double>&, const double*, std::size_t, double*, bool*) {
+  return 0;
+}
+std::size_t eucm_unproject_avx512(const conica::EUCM<double>&, const double*, std::size_t, double*, bool*) {
+  return 0;
+}
 
 #endif
 

@@ -10,18 +10,16 @@
 
 namespace conica_python {
 
-/// Whether this CPU runs the kernels below (AVX-512F and BMI2), and this
-/// build has them.
-bool eucm_avx512_available();
+/// uv (x 2) and valid of the leading rows of the points X (n x 3), as
+/// EUCM::project, eight at a time. Returns how many rows it did: n rounded
+/// down to a multiple of eight where this CPU has AVX-512F and BMI2 and this
+/// build has the kernels, else 0. The caller does the rest.
+std::size_t eucm_project_avx512(const conica::EUCM<double>& camera, const double* X, std::size_t n, double* uv,
+                                bool* valid);
 
-/// uv (n x 2) and valid (n) of the points X (n x 3), as EUCM::project.
-/// Only where eucm_avx512_available().
-void eucm_project_avx512(const conica::EUCM<double>& camera, const double* X, std::size_t n, double* uv,
-                         bool* valid);
-
-/// rays (n x 3) and valid (n) of the pixels uv (n x 2), as EUCM::unproject.
-/// Only where eucm_avx512_available().
-void eucm_unproject_avx512(const conica::EUCM<double>& camera, const double* uv, std::size_t n, double* rays,
-                           bool* valid);
+/// rays (x 3) and valid of the leading rows of the pixels uv (n x 2), as
+/// EUCM::unproject; returns how many, as eucm_project_avx512.
+std::size_t eucm_unproject_avx512(const conica::EUCM<double>& camera, const double* uv, std::size_t n,
+                                  double* rays, bool* valid);
 
 }  // namespace conica_python
