@@ -24,6 +24,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "batch_loops.hpp"
@@ -257,8 +258,21 @@ void bench_memory_floor(benchmark::State& state, const std::vector<double>& inpu
   report_per_point(state, int(n));
 }
 
+/// memory_floor/project and memory_floor/unproject over the EUCM camera's
+/// large batch: the traffic of its project (3 doubles in, 2 and a bool out)
+/// and unproject (2 in, 3 and a bool out).
+void register_memory_floors(const std::shared_ptr<const Fixture<conica::EUCM<double>>>& large) {
+  benchmark::RegisterBenchmark("memory_floor/project",
+                               [large](benchmark::State& s) { bench_memory_floor<3, 2>(s, large->points); })
+      ->UseRealTime();
+  benchmark::RegisterBenchmark("memory_floor/unproject",
+                               [large](benchmark::State& s) { bench_memory_floor<2, 3>(s, large->pixels); })
+      ->UseRealTime();
+}
+
 /// Registers OPERATION/MODEL for the three operations of one model, and
-/// large_project/MODEL, large_unproject/MODEL.
+/// large_project/MODEL, large_unproject/MODEL (and for EUCM the memory floors
+/// over its large batch).
 template <typename Camera>
 void register_model() {
   const auto f = make_fixture<Camera>(kBatchSize);
@@ -276,20 +290,9 @@ void register_model() {
   benchmark::RegisterBenchmark(("large_unproject/" + name).c_str(),
                                [large](benchmark::State& s) { bench_large_unproject(s, *large); })
       ->UseRealTime();
+  if constexpr (std::is_same_v<Camera, conica::EUCM<double>>) register_memory_floors(large);
 }
 
-/// memory_floor/project and memory_floor/unproject over the EUCM camera's
-/// large batch: the traffic of its project (3 doubles in, 2 and a bool out)
-/// and unproject (2 in, 3 and a bool out).
-void register_memory_floors() {
-  const auto large = make_fixture<conica::EUCM<double>>(kLargeBatchSize);
-  benchmark::RegisterBenchmark("memory_floor/project",
-                               [large](benchmark::State& s) { bench_memory_floor<3, 2>(s, large->points); })
-      ->UseRealTime();
-  benchmark::RegisterBenchmark("memory_floor/unproject",
-                               [large](benchmark::State& s) { bench_memory_floor<2, 3>(s, large->pixels); })
-      ->UseRealTime();
-}
 
 const char* compiler() {
 #if defined(__clang__)
@@ -308,7 +311,6 @@ int main(int argc, char** argv) {
     conica::Models::for_each([](auto entry) {
       register_model<typename decltype(entry)::template Model<double>>();
     });
-    register_memory_floors();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_models: %s\n", e.what());
     return 1;
