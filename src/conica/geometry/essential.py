@@ -22,7 +22,7 @@ import numpy as np
 
 from ._checks import ray_pairs, unit_rays
 from .lifting import conditioned, conditioning, skew
-from .ransac import Seed, ransac
+from .ransac import Seed, fit_pairs
 from .triangulation import ray_depths
 
 __all__ = ["EssentialEstimate", "RelativePose", "estimate_essential", "essential_errors", "essential_from_pose",
@@ -92,12 +92,8 @@ def estimate_essential(rays_a: Any, rays_b: Any, ransac_threshold: Optional[floa
     Raises ValueError for degenerate input.
     """
     a, b = ray_pairs(rays_a, rays_b, 8, "an essential matrix")
-    if ransac_threshold is None:
-        return EssentialEstimate(_eight_point(a, b), np.ones(len(a), dtype=bool))
-    inliers = ransac(len(a), 8, lambda idx: _eight_point(a[idx], b[idx]),
-                     lambda E: essential_errors(E, a, b), ransac_threshold, rng, confidence, max_iterations)
-    E = _eight_point(a[inliers], b[inliers])
-    return EssentialEstimate(E, essential_errors(E, a, b) < ransac_threshold)
+    return EssentialEstimate(*fit_pairs(a, b, 8, _eight_point, essential_errors, ransac_threshold, rng, confidence,
+                                        max_iterations))
 
 
 def pose_candidates(E_b_a: Any) -> List[Tuple[np.ndarray, np.ndarray]]:

@@ -22,7 +22,7 @@ import numpy as np
 
 from ._checks import ray_pairs, unit_rays
 from .lifting import angle_between, conditioned, conditioning, skew
-from .ransac import Seed, ransac
+from .ransac import Seed, fit_pairs
 
 __all__ = ["HomographyEstimate", "PlanarMotion", "estimate_homography", "homography_errors", "decompose_homography"]
 
@@ -95,12 +95,8 @@ def estimate_homography(rays_a: Any, rays_b: Any, ransac_threshold: Optional[flo
     degenerate input (collinear or identical points, too few pairs).
     """
     a, b = ray_pairs(rays_a, rays_b, 4, "a homography")
-    if ransac_threshold is None:
-        return HomographyEstimate(_dlt(a, b), np.ones(len(a), dtype=bool))
-    inliers = ransac(len(a), 4, lambda idx: _dlt(a[idx], b[idx]),
-                     lambda H: homography_errors(H, a, b), ransac_threshold, rng, confidence, max_iterations)
-    H = _dlt(a[inliers], b[inliers])
-    return HomographyEstimate(H, homography_errors(H, a, b) < ransac_threshold)
+    return HomographyEstimate(*fit_pairs(a, b, 4, _dlt, homography_errors, ransac_threshold, rng, confidence,
+                                         max_iterations))
 
 
 def _candidates(H: np.ndarray):

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Callable, Optional, TypeVar, Union
+from typing import Callable, Optional, Tuple, TypeVar, Union
 
 import numpy as np
 
@@ -53,3 +53,19 @@ def ransac(n: int, sample_size: int, fit: Callable[[np.ndarray], Model],
         raise ValueError(f"RANSAC found no model with {sample_size} or more inliers in {it} samples "
                          f"(threshold {threshold:g} rad): degenerate data or a threshold too small")
     return best
+
+
+def fit_pairs(a: np.ndarray, b: np.ndarray, sample_size: int, fit: Callable[[np.ndarray, np.ndarray], Model],
+              errors: Callable[[Model, np.ndarray, np.ndarray], np.ndarray], threshold: Optional[float],
+              rng: Seed = None, confidence: float = 0.999,
+              max_iterations: int = 2000) -> Tuple[Model, np.ndarray]:
+    """A model of the ray pairs (a, b) and its inlier mask: ``fit(a, b)`` on
+    every pair where ``threshold`` is None (all inliers); else RANSAC over
+    minimal samples of ``sample_size`` pairs, then ``fit`` on its inliers,
+    whose inliers are those with ``errors(model, a, b) < threshold``."""
+    if threshold is None:
+        return fit(a, b), np.ones(len(a), dtype=bool)
+    inliers = ransac(len(a), sample_size, lambda idx: fit(a[idx], b[idx]), lambda m: errors(m, a, b), threshold,
+                     rng, confidence, max_iterations)
+    model = fit(a[inliers], b[inliers])
+    return model, errors(model, a, b) < threshold
