@@ -6,7 +6,8 @@ Conventions: docs/conventions.md. Models: docs/models.md.
 """
 
 from . import eucm
-from .camera_file import CameraFileError, load, save
+from .camera_file import load, save
+from .errors import CameraFileError
 from .fov import FieldOfView, field_of_view, max_ray_angle
 from .models import MODELS, CameraModel, model_class
 from .targets import Checkerboard

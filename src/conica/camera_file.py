@@ -24,21 +24,13 @@ import numpy as np
 import yaml
 
 from .atomic import write_text_atomic
+from .errors import CameraFileError
 from .models import MODELS, CameraModel
 
 __all__ = ["CameraFileError", "load", "save", "load_with_extra"]
 
 PathLike = Union[str, os.PathLike]
 _REQUIRED = ("model", "image_size", "params")
-
-
-class CameraFileError(ValueError):
-    """A camera file that cannot be read; the message names the file and field."""
-
-    def __init__(self, path: PathLike, field: str, problem: str) -> None:
-        self.path, self.field, self.problem = str(path), field, problem
-        where = f"{path}: field '{field}'" if field else f"{path}"
-        super().__init__(f"{where}: {problem}")
 
 
 def _number(path: PathLike, field: str, value: Any) -> float:

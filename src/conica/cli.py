@@ -10,9 +10,8 @@ import os
 import sys
 from typing import List, Optional
 
-from .camera_file import CameraFileError
 from .commands import COMMANDS
-from .errors import CommandError
+from .errors import ConicaError
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -28,7 +27,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.run(args) or 0)
-    except (CameraFileError, CommandError) as e:
+    except ConicaError as e:
         print(f"conica {args.command}: error: {e}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # output piped into `head` and the like

@@ -14,7 +14,7 @@ from conica.calib import robust
 from conica.calib.calibrate import calibrate
 from conica.calib.corners_io import write_corners_json
 from conica.cli import main
-from conica.errors import CommandError
+from conica.errors import ConicaError
 
 BOARD = Checkerboard(9, 6, 0.04)
 
@@ -79,7 +79,7 @@ def test_a_solve_that_does_not_converge_writes_nothing(corners, tmp_path, monkey
 
     monkeypatch.setattr(robust, "solve", never_converges)
     out = tmp_path / "out"
-    with pytest.raises(CommandError, match="did not converge"):
+    with pytest.raises(ConicaError, match="did not converge"):
         calibrate([corners / "good.json"], out=out)
     assert not (out / "camera.yaml").exists()
 

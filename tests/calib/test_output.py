@@ -20,7 +20,7 @@ from conica.calib import output
 from conica.calib.output import frame_table, summary
 from conica.calib.poses import transform
 from conica.camera_file import load_with_extra
-from conica.errors import CommandError
+from conica.errors import ConicaError
 
 BOARD = Checkerboard(9, 6, 0.04)
 
@@ -95,7 +95,7 @@ def test_a_failed_write_leaves_the_folder_as_it_was(written, tmp_path, monkeypat
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(output, "save", disk_full)
-    with pytest.raises(CommandError, match="No space left on device"):
+    with pytest.raises(ConicaError, match="No space left on device"):
         output.write_results(result, obs, out, force=True)
     assert (out / "camera.yaml").read_text() == "old camera\n"
     assert (out / "residuals.csv").read_text() == "old residuals\n"

@@ -13,7 +13,7 @@
 
 Everything that makes a calibration impossible (no corners, fewer than 3
 usable frames, a solve that does not converge) raises
-:class:`conica.errors.CommandError` before anything is written.
+:class:`conica.errors.InputError` before anything is written.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Union
 
 import numpy as np
 
-from ..errors import CommandError
+from ..errors import InputError
 from ..models import MODELS
 from ..targets import Checkerboard
 from .corners_io import CORNER_SUFFIXES, CornerFileError, read_corner_files
@@ -53,24 +53,24 @@ def load_observations(inputs: Sequence[PathLike], board: Optional[Checkerboard] 
     try:
         files = list_inputs(inputs)
     except FileNotFoundError as e:
-        raise CommandError(str(e)) from None
+        raise InputError(str(e)) from None
     if not files:
-        raise CommandError("no image or corner files in " + ", ".join(map(str, inputs)))
+        raise InputError("no image or corner files in " + ", ".join(map(str, inputs)))
     corner_files = [f for f in files if f.suffix.lower() in CORNER_SUFFIXES]
     if corner_files:
         if len(corner_files) != len(files):
-            raise CommandError("give either images or corner files, not both "
+            raise InputError("give either images or corner files, not both "
                                f"({corner_files[0]} is a corner file, {next(f for f in files if f not in corner_files)} is not)")
         try:
             obs = read_corner_files(corner_files, dsc=dsc)
         except CornerFileError as e:
-            raise CommandError(str(e)) from None
+            raise InputError(str(e)) from None
         if board is not None and board != obs.board:
             log(f"the corner files' board {obs.board.cols}x{obs.board.rows} ({obs.board.square} m) "
                 "is used, not the one given")
         return obs
     if board is None:
-        raise CommandError("images need a board: give --cols, --rows and --square")
+        raise InputError("images need a board: give --cols, --rows and --square")
     return extract_corners(files, board, jobs=jobs, quiet=quiet, use_cache=use_cache, log=log)
 
 
@@ -78,7 +78,7 @@ def _fixed_for(model: str, fixed: Optional[Sequence[str]]) -> tuple:
     names = tuple(DEFAULT_FIXED.get(model, ())) if fixed is None else tuple(fixed)
     unknown = [n for n in names if n not in MODELS[model].param_names]
     if unknown:
-        raise CommandError(f"cannot fix {', '.join(unknown)}: not parameters of {model} "
+        raise InputError(f"cannot fix {', '.join(unknown)}: not parameters of {model} "
                            f"({' '.join(MODELS[model].param_names)})")
     return names
 
@@ -108,20 +108,20 @@ def calibrate_observations(obs: Observations, model: str = "eucm", *, fixed: Opt
                            threads: int = 2) -> CalibrationResult:
     """Calibrates ``model`` from corner observations (steps 2-5 of the module text)."""
     if model not in MODELS:
-        raise CommandError(f"unknown camera model '{model}' (known: {', '.join(MODELS)})")
+        raise InputError(f"unknown camera model '{model}' (known: {', '.join(MODELS)})")
     fixed_names = _fixed_for(model, fixed)
     frames_total = len(obs.frames) + len(obs.no_board)
     if len(obs.frames) < MIN_FRAMES:
-        raise CommandError(f"only {len(obs.frames)} of {frames_total} frames have corners; "
+        raise InputError(f"only {len(obs.frames)} of {frames_total} frames have corners; "
                            f"a calibration needs at least {MIN_FRAMES}"
                            + (f" (no board found in: {', '.join(obs.no_board)})" if obs.no_board else ""))
     try:
         fit = _fit(model, obs, fixed_names, threads)
     except ValueError as e:  # the solver's or a model's refusal of the data
-        raise CommandError(f"the {model} calibration failed: {e}") from None
+        raise InputError(f"the {model} calibration failed: {e}") from None
     sol = fit.solution
     if not sol.converged:
-        raise CommandError(f"the {model} solve did not converge after {sol.iterations} iterations "
+        raise InputError(f"the {model} solve did not converge after {sol.iterations} iterations "
                            f"({sol.message}); no camera written")
     return _result(obs, model, fit, fixed_names, frames_total)
 
@@ -191,9 +191,9 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
     jobs, quiet, use_cache : detection threads, no progress bar, detection cache
     """
     if out is not None and (Path(out) / "camera.yaml").exists() and not force:
-        raise CommandError(f"{Path(out) / 'camera.yaml'} exists; use --force to overwrite it")
+        raise InputError(f"{Path(out) / 'camera.yaml'} exists; use --force to overwrite it")
     if model not in MODELS:
-        raise CommandError(f"unknown camera model '{model}' (known: {', '.join(MODELS)})")
+        raise InputError(f"unknown camera model '{model}' (known: {', '.join(MODELS)})")
     obs = inputs if isinstance(inputs, Observations) else load_observations(
         inputs, board, dsc=dsc, jobs=jobs, quiet=quiet, use_cache=use_cache, log=log)
     result = calibrate_observations(obs, model, fixed=fixed)

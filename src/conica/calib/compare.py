@@ -28,7 +28,7 @@ from typing import Dict, List, Optional, Sequence, Union
 import numpy as np
 
 from ..atomic import write_text_atomic
-from ..errors import CommandError
+from ..errors import InputError
 from ..models import MODELS, CameraModel
 from .calibrate import calibrate_observations
 from .initial import frame_poses
@@ -94,7 +94,7 @@ def compare_models(obs: Observations, models: Sequence[str], folds: int = DEFAUL
     rows = []
     for model in models:
         if model not in MODELS:
-            raise CommandError(f"--compare: unknown camera model '{model}' (known: {', '.join(MODELS)})")
+            raise InputError(f"--compare: unknown camera model '{model}' (known: {', '.join(MODELS)})")
         held = None if fixed is None else fixed.get(model)
         try:
             result = calibrate_observations(obs, model, fixed=held)
@@ -104,7 +104,7 @@ def compare_models(obs: Observations, models: Sequence[str], folds: int = DEFAUL
                 "solve_s": result.solve_s, "frames_used": result.frames_used,
                 "params": result.camera.params_dict()}
             row.update(cross_validate(obs, model, folds, held))
-        except CommandError as e:
+        except InputError as e:
             row = {"model": model, "n_params": len(MODELS[model].param_names), "sigma_px": None, "rms_px": None,
                    "solve_s": None, "cv_rms_px": None, "error": str(e)}
         rows.append(row)

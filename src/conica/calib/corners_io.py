@@ -33,6 +33,7 @@ from typing import Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from ..atomic import write_text_atomic
+from ..errors import CornerFileError
 from ..targets import Checkerboard
 from .observations import Frame, Observations
 
@@ -44,10 +45,6 @@ PathLike = Union[str, os.PathLike]
 #: How far a .dsc position may be from the regular grid, relative to the square.
 _GRID_TOLERANCE = 1e-4
 _DSC_SEARCH_LEVELS = 3
-
-
-class CornerFileError(ValueError):
-    """A corner or target file that cannot be used; names the file and the field or line."""
 
 
 def _board_from_dict(path: PathLike, doc) -> Checkerboard:

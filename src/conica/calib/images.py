@@ -16,6 +16,7 @@ from typing import List, Sequence, Tuple, Union
 import cv2
 import numpy as np
 
+from ..errors import ImageReadError
 from .corners_io import CORNER_SUFFIXES
 
 __all__ = ["IMAGE_SUFFIXES", "ImageReadError", "decode_gray", "read_gray", "list_inputs"]
@@ -24,10 +25,6 @@ IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".pgm", ".ppm", ".pnm", ".bmp", ".tif
 
 #: Percentiles of a 16-bit image's values that map to black and white.
 _STRETCH_PERCENTILES = (0.1, 99.9)
-
-
-class ImageReadError(ValueError):
-    """A file that is not an image this module can decode; names the file."""
 
 
 def _to_gray8(image: np.ndarray) -> np.ndarray:

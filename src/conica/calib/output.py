@@ -28,7 +28,7 @@ from typing import Union
 from .. import __version__
 from ..atomic import write_text_atomic
 from ..camera_file import save
-from ..errors import CommandError
+from ..errors import OutputError, OutputExistsError
 from .corners_io import write_corners_json
 from .observations import Observations
 from .result import CalibrationResult
@@ -74,12 +74,12 @@ def write_results(result: CalibrationResult, obs: Observations, out: Union[str, 
     out = Path(out)
     camera_path = out / "camera.yaml"
     if camera_path.exists() and not force:
-        raise CommandError(f"{camera_path} exists; use --force to overwrite it")
+        raise OutputExistsError(f"{camera_path} exists; use --force to overwrite it")
     try:
         out.mkdir(parents=True, exist_ok=True)
         staging = Path(tempfile.mkdtemp(prefix=".conica-calibrate-", dir=out))
     except OSError as e:
-        raise CommandError(f"{out}: cannot write the results ({e.strerror})") from None
+        raise OutputError(f"{out}: cannot write the results ({e.strerror})") from None
     try:
         write_text_atomic(staging / "residuals.csv", _residuals_csv(result))
         write_corners_json(obs, staging / "corners.json")
@@ -88,7 +88,7 @@ def write_results(result: CalibrationResult, obs: Observations, out: Union[str, 
         for name in ("residuals.csv", "corners.json", "camera.yaml"):
             os.replace(staging / name, out / name)
     except OSError as e:
-        raise CommandError(f"{out}: cannot write the results ({e.strerror})") from None
+        raise OutputError(f"{out}: cannot write the results ({e.strerror})") from None
     finally:
         shutil.rmtree(staging, ignore_errors=True)
 

@@ -27,7 +27,7 @@ from typing import Dict, Optional, Sequence
 
 import numpy as np
 
-from ..errors import CommandError
+from ..errors import CalibrationError
 from ..models import CameraModel
 from .observations import Frame, Observations
 from .poses import transform
@@ -71,7 +71,7 @@ def _subset(obs: Observations, use: np.ndarray, inliers: list) -> Observations:
 def robust_solve(camera: CameraModel, poses: np.ndarray, obs: Observations, *, fixed: Sequence[str] = (),
                  inliers: Optional[list] = None, max_iterations: int = 100, threads: int = 2) -> RobustFit:
     """See the module text. ``inliers`` (per frame, bool per corner) gives a
-    starting classification (default: all corners in); raises CommandError
+    starting classification (default: all corners in); raises CalibrationError
     when fewer than 3 frames survive."""
     n = len(obs.frames)
     use = ~np.isnan(poses[:, 0])
@@ -122,5 +122,5 @@ def robust_solve(camera: CameraModel, poses: np.ndarray, obs: Observations, *, f
 
 def _require_frames(use: np.ndarray, obs: Observations) -> None:
     if use.sum() < 3:
-        raise CommandError(f"only {int(use.sum())} of {len(obs.frames)} frames could be fitted; "
+        raise CalibrationError(f"only {int(use.sum())} of {len(obs.frames)} frames could be fitted; "
                            "a calibration needs at least 3")

@@ -8,7 +8,7 @@ from pathlib import Path
 from ..calib.calibrate import calibrate, load_observations
 from ..calib.compare import DEFAULT_FOLDS, compare_models, comparison_table, write_comparison
 from ..calib.output import frame_table, summary
-from ..errors import CommandError
+from ..errors import InputError
 from ..models import MODELS
 from ..targets import Checkerboard
 
@@ -18,28 +18,28 @@ def _board(args: argparse.Namespace):
     if all(v is None for v in given):
         return None
     if any(v is None for v in given):
-        raise CommandError("a checkerboard needs all of --cols, --rows and --square")
+        raise InputError("a checkerboard needs all of --cols, --rows and --square")
     try:
         return Checkerboard(args.cols, args.rows, args.square)
     except ValueError as e:
-        raise CommandError(str(e)) from None
+        raise InputError(str(e)) from None
 
 
 def _names(text: str, what: str) -> list:
     names = [n.strip() for n in text.split(",") if n.strip()]
     if not names:
-        raise CommandError(f"{what}: expected a comma-separated list, got {text!r}")
+        raise InputError(f"{what}: expected a comma-separated list, got {text!r}")
     return names
 
 
 def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if (out / "camera.yaml").exists() and not args.force:
-        raise CommandError(f"{out / 'camera.yaml'} exists; use --force to overwrite it")
+        raise InputError(f"{out / 'camera.yaml'} exists; use --force to overwrite it")
     compare = _names(args.compare, "--compare") if args.compare else []
     for name in [args.model] + compare:
         if name not in MODELS:
-            raise CommandError(f"unknown camera model '{name}' (known: {', '.join(MODELS)})")
+            raise InputError(f"unknown camera model '{name}' (known: {', '.join(MODELS)})")
     fixed = None if args.fix is None else ([] if args.fix == "none" else _names(args.fix, "--fix"))
     obs = load_observations(args.inputs, _board(args), dsc=args.dsc, jobs=args.jobs, quiet=args.quiet,
                             use_cache=not args.no_cache)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..errors import CommandError
+from ..errors import InputError
 from ..synth.demo import DEMO_LENS, run_demo
 from .synth import stderr_progress
 
@@ -13,7 +13,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         run_demo(args.out, frames=args.frames, seed=args.seed, progress=stderr_progress("demo"))
     except (ValueError, RuntimeError, OSError) as e:
-        raise CommandError(str(e)) from None
+        raise InputError(str(e)) from None
     return 0
 
 

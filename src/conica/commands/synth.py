@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..errors import CommandError
+from ..errors import InputError
 from ..targets import Checkerboard
 from ..synth import DEFAULT_BOARD, PRESETS, render_dataset
 
@@ -31,7 +31,7 @@ def run(args: argparse.Namespace) -> int:
                                force=args.force, supersample=args.supersample,
                                progress=stderr_progress("synth"))
     except (ValueError, RuntimeError, OSError) as e:
-        raise CommandError(str(e)) from None
+        raise InputError(str(e)) from None
     print(f"wrote {len(truth.frames)} images and truth.json to {args.out} "
           f"({truth.camera.model}, {truth.camera.size[0]} x {truth.camera.size[1]})")
     return 0

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from ..camera_file import load
-from ..errors import CommandError
+from ..errors import InputError
 from ..rectify import DEFAULT_FOV_DEG, VIRTUAL_CAMERA_FILE, make_view, undistort_files
 
 
@@ -27,11 +27,11 @@ def run(args: argparse.Namespace) -> int:
                          pitch_deg=args.pitch, roll_deg=args.roll)
         result = undistort_files(camera, args.images, view, args.out, force=args.force)
     except ValueError as e:
-        raise CommandError(str(e)) from None
+        raise InputError(str(e)) from None
     for path, reason in result.skipped:
         print(f"conica undistort: skipping {path}: {reason}", file=sys.stderr)
     if not result.written:
-        raise CommandError(f"none of the {len(args.images)} images could be undistorted")
+        raise InputError(f"none of the {len(args.images)} images could be undistorted")
     print(f"{view!r}")
     print(f"wrote {len(result.written)} of {len(args.images)} images to {args.out}")
     if args.to == "pinhole":
