@@ -23,6 +23,7 @@ find_package(Ceres 2.1 REQUIRED)
 add_library(conica_calib STATIC
   cpp/src/calib/covariance.cpp
   cpp/src/calib/problem.cpp
+  cpp/src/calib/robust_fit.cpp
   cpp/src/calib/solve.cpp
   cpp/src/calib/validate.cpp)
 add_library(conica::calib ALIAS conica_calib)

@@ -1,157 +1,214 @@
-// conica._core.solve_calibration — the Ceres solver of eq. 52
-// (conica/calib/solve.hpp) over numpy arrays. Shapes are checked here and
-// reported as ValueError; the solve runs without the GIL.
+// conica._core.solve and conica._core.robust_fit — the calibration solver
+// (conica/calib/solve.hpp) over numpy arrays. Cameras cross as the typed
+// model objects of this module (the same boundary as rectify_maps), poses as
+// (..., 7) rows qw qx qy qz tx ty tz (conica/transforms.hpp). The solve runs
+// without the GIL.
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
 #include <glog/logging.h>
 
-#include <algorithm>
+#include <cmath>
 #include <cstdint>
-#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "conica/calib/solve.hpp"
 
 namespace nb = nanobind;
-using conica::calib::CalibrationResult;
-using conica::calib::Observation;
-using conica::calib::Pose;
+namespace calib = conica::calib;
+using conica::AnyCamera;
+using conica::Pose;
 
 namespace {
 
-template <typename T>
-using Array = nb::ndarray<const T, nb::c_contig, nb::device::cpu>;
+template <int Cols>
+using Rows = nb::ndarray<const double, nb::shape<-1, Cols>, nb::c_contig, nb::device::cpu>;
+using ObservationKeys = nb::ndarray<const std::int32_t, nb::shape<-1, 4>, nb::c_contig, nb::device::cpu>;
+using Flags = nb::ndarray<const bool, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
 
-std::string shape_of(const nb::ndarray<>& a) {
-  std::string s = "(";
-  for (size_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
-  return s + (a.ndim() == 1 ? ",)" : ")");
+/// The registered model object `obj` (an instance of one of this module's model classes).
+AnyCamera<double> any_camera(nb::handle obj) {
+  std::optional<AnyCamera<double>> out;
+  conica::Models::for_each([&](auto entry) {
+    using Camera = typename decltype(entry)::template Model<double>;
+    Camera* c = nullptr;
+    if (!out && nb::try_cast<Camera*>(obj, c) && c) out = AnyCamera<double>(*c);
+  });
+  if (!out) throw nb::type_error("cameras: expected camera model objects of conica._core");
+  return *out;
 }
 
-/// Requires a.shape == shape, where -1 accepts any extent; returns shape(0).
-template <typename T>
-size_t require_shape(const Array<T>& a, std::vector<long> shape, const char* name, const char* expected) {
-  bool ok = a.ndim() == shape.size();
-  for (size_t i = 0; ok && i < shape.size(); ++i) ok = shape[i] < 0 || a.shape(i) == static_cast<size_t>(shape[i]);
-  if (!ok) {
-    throw nb::value_error(
-        (std::string(name) + " must have shape " + expected + ", got " + shape_of(nb::ndarray<>(a))).c_str());
-  }
-  return a.shape(0);
-}
+Pose pose_row(const double* row) { return Eigen::Map<const Pose>(row); }
 
-/// A new numpy array of `shape` holding a copy of values.
+/// A new numpy array of `shape` holding a copy of `values`.
 template <typename T>
-nb::object numpy_array(const std::vector<size_t>& shape, const T* values) {
-  size_t n = 1;
-  for (size_t d : shape) n *= d;
-  T* data = new T[n];
-  std::copy(values, values + n, data);
+nb::object numpy_array(const std::vector<size_t>& shape, const std::vector<T>& values) {
+  T* data = new T[values.size()];
+  std::copy(values.begin(), values.end(), data);
   nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<T*>(p); });
   return nb::cast(nb::ndarray<nb::numpy, T>(data, shape.size(), shape.data(), owner));
 }
 
-nb::dict to_dict(const CalibrationResult& r) {
-  const size_t M = r.residuals.size(), F = r.poses.size(), N = r.params.size();
-  std::vector<double> poses(7 * F), residuals(2 * M);
-  for (size_t j = 0; j < F; ++j) {
-    const Pose& p = r.poses[j];
-    const double row[7] = {p.q_cam_board.w(), p.q_cam_board.x(), p.q_cam_board.y(), p.q_cam_board.z(),
-                           p.t_cam_board[0], p.t_cam_board[1], p.t_cam_board[2]};
-    std::copy(row, row + 7, poses.begin() + 7 * j);
+nb::object pose_rows(const std::vector<std::optional<Pose>>& poses) {
+  std::vector<double> v;
+  for (const auto& p : poses) {
+    for (int i = 0; i < conica::kPoseSize; ++i) v.push_back(p ? (*p)[i] : std::nan(""));
+  }
+  return numpy_array<double>({poses.size(), static_cast<size_t>(conica::kPoseSize)}, v);
+}
+
+calib::Problem make_problem(const nb::list& cameras, const std::vector<std::vector<std::string>>& fixed,
+                            const Rows<7>& T_cam_rig, const std::vector<Rows<3>>& targets, int num_frames,
+                            const ObservationKeys& keys, const Rows<2>& uv, const Rows<7>& T_rig_target) {
+  const size_t C = cameras.size(), M = keys.shape(0);
+  if (fixed.size() != C || T_cam_rig.shape(0) != C) {
+    throw nb::value_error("cameras, fixed and T_cam_rig must have one entry per camera");
+  }
+  if (uv.shape(0) != M) throw nb::value_error("uv must have one row per observation key");
+  calib::Problem p;
+  for (size_t c = 0; c < C; ++c) p.cameras.push_back({any_camera(cameras[c]), fixed[c], pose_row(T_cam_rig.data() + 7 * c)});
+  for (const auto& t : targets) {
+    calib::Target target;
+    for (size_t i = 0; i < t.shape(0); ++i) target.points.emplace_back(t(i, 0), t(i, 1), t(i, 2));
+    p.targets.push_back(std::move(target));
+  }
+  p.num_frames = num_frames;
+  if (T_rig_target.shape(0) != static_cast<size_t>(p.num_views())) {
+    throw nb::value_error("T_rig_target must have one row per frame and target (frame * targets + target)");
   }
   for (size_t k = 0; k < M; ++k) {
-    residuals[2 * k] = r.residuals[k][0];
-    residuals[2 * k + 1] = r.residuals[k][1];
+    p.observations.push_back({keys(k, 0), keys(k, 1), keys(k, 2), keys(k, 3), Eigen::Vector2d(uv(k, 0), uv(k, 1))});
   }
-  const std::unique_ptr<bool[]> valid(new bool[M]);
-  std::copy(r.valid.begin(), r.valid.end(), valid.get());
+  for (size_t v = 0; v < T_rig_target.shape(0); ++v) {
+    const double* row = T_rig_target.data() + 7 * v;
+    p.T_rig_target.push_back(std::isnan(row[0]) ? std::nullopt : std::optional<Pose>(pose_row(row)));
+  }
+  return p;
+}
+
+std::vector<bool> flags(const std::optional<Flags>& f) {
+  return f ? std::vector<bool>(f->data(), f->data() + f->shape(0)) : std::vector<bool>{};
+}
+
+calib::SolveOptions solve_options(const std::string& loss, double loss_scale_px, int max_iterations,
+                                  bool compute_covariance, int threads) {
+  calib::SolveOptions o;
+  o.loss = calib::parse_loss(loss);
+  o.loss_scale_px = loss_scale_px;
+  o.max_iterations = max_iterations;
+  o.compute_covariance = compute_covariance;
+  o.threads = threads;
+  return o;
+}
+
+nb::dict to_dict(const calib::Solution& s) {
   nb::dict d;
-  d["params"] = numpy_array<double>({N}, r.params.data());
-  d["poses"] = numpy_array<double>({F, 7}, poses.data());
-  d["residuals"] = numpy_array<double>({M, 2}, residuals.data());
-  d["valid"] = numpy_array<bool>({M}, valid.get());
-  d["initial_cost"] = r.initial_cost;
-  d["final_cost"] = r.final_cost;
-  d["iterations"] = r.iterations;
-  d["converged"] = r.converged;
-  d["message"] = r.message;
-  d["solve_s"] = r.solve_s;
-  if (r.covariance) {
-    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c = *r.covariance;
-    d["covariance"] = numpy_array<double>({N, N}, c.data());
-  } else {
-    d["covariance"] = nb::none();
+  nb::list cameras, covariance, covariance_message;
+  for (const auto& c : s.cameras) cameras.append(std::visit([](const auto& cam) { return nb::cast(cam); }, c));
+  std::vector<double> rig, residuals;
+  for (const Pose& p : s.T_cam_rig) rig.insert(rig.end(), p.data(), p.data() + conica::kPoseSize);
+  for (const auto& r : s.residuals) residuals.insert(residuals.end(), {r[0], r[1]});
+  for (const auto& c : s.covariance) {
+    if (c.matrix) {
+      const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> m = *c.matrix;
+      covariance.append(numpy_array<double>({static_cast<size_t>(m.rows()), static_cast<size_t>(m.cols())},
+                                            std::vector<double>(m.data(), m.data() + m.size())));
+    } else {
+      covariance.append(nb::none());
+    }
+    covariance_message.append(c.message);
   }
-  d["covariance_message"] = r.covariance_message;
+  d["cameras"] = cameras;
+  d["T_cam_rig"] = numpy_array<double>({s.T_cam_rig.size(), 7}, rig);
+  d["T_rig_target"] = pose_rows(s.T_rig_target);
+  d["residuals"] = numpy_array<double>({s.residuals.size(), 2}, residuals);
+  d["covariance"] = covariance;
+  d["covariance_message"] = covariance_message;
+  d["initial_cost"] = s.initial_cost;
+  d["final_cost"] = s.final_cost;
+  d["iterations"] = s.iterations;
+  d["converged"] = s.converged;
+  d["message"] = s.message;
+  d["solve_s"] = s.solve_s;
   return d;
 }
 
-nb::dict solve_calibration(const std::string& model, const Array<double>& params, const std::vector<std::string>& fixed,
-                           const Array<double>& board_points, const Array<int32_t>& frame_index,
-                           const Array<int32_t>& point_index, const Array<double>& uv, const Array<double>& poses,
-                           const std::string& loss, double loss_scale_px, int max_iterations, bool fix_poses,
-                           bool compute_covariance, int threads) {
-  const size_t N = require_shape(params, {-1}, "params", "(N,)");
-  const size_t P = require_shape(board_points, {-1, 3}, "board_points", "(P, 3)");
-  const size_t M = require_shape(uv, {-1, 2}, "uv", "(M, 2)");
-  require_shape(frame_index, {static_cast<long>(M)}, "frame_index", "(M,) with M the rows of uv");
-  require_shape(point_index, {static_cast<long>(M)}, "point_index", "(M,) with M the rows of uv");
-  const size_t F = require_shape(poses, {-1, 7}, "poses", "(F, 7) as qw qx qy qz tx ty tz");
-
-  conica::calib::SolverOptions options;
-  options.fixed = fixed;
-  options.loss = conica::calib::parse_loss(loss);
-  options.loss_scale_px = loss_scale_px;
-  options.max_iterations = max_iterations;
-  options.fix_poses = fix_poses;
-  options.compute_covariance = compute_covariance;
-  options.threads = threads;
-
-  const std::vector<double> p(params.data(), params.data() + N);
-  conica::calib::Target target;
-  const double* X = board_points.data();
-  for (size_t i = 0; i < P; ++i) target.points.emplace_back(X[3 * i], X[3 * i + 1], X[3 * i + 2]);
-  std::vector<Observation> observations(M);
-  for (size_t k = 0; k < M; ++k) {
-    observations[k].frame = frame_index.data()[k];
-    observations[k].point = point_index.data()[k];
-    observations[k].uv = Eigen::Vector2d(uv.data()[2 * k], uv.data()[2 * k + 1]);
-  }
-  std::vector<Pose> initial(F);
-  for (size_t j = 0; j < F; ++j) {
-    const double* q = poses.data() + 7 * j;  // qw qx qy qz tx ty tz
-    initial[j].q_cam_board = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
-    initial[j].t_cam_board = Eigen::Vector3d(q[4], q[5], q[6]);
-  }
-  CalibrationResult result;
-  {
-    nb::gil_scoped_release release;
-    result = conica::calib::solve_calibration(model, p, target, observations, initial, options);
-  }
-  return to_dict(result);
-}
+#define CONICA_PROBLEM_ARGS                                                                                 \
+  nb::arg("cameras"), nb::arg("fixed"), nb::arg("T_cam_rig"), nb::arg("targets"), nb::arg("num_frames"), \
+      nb::arg("keys"), nb::arg("uv"), nb::arg("T_rig_target")
+#define CONICA_SOLVE_ARGS                                                                          \
+  nb::arg("loss") = "huber", nb::arg("loss_scale_px") = 1.0, nb::arg("max_iterations") = 100, \
+      nb::arg("compute_covariance") = true, nb::arg("threads") = 2
 
 }  // namespace
 
 void bind_calibration(nb::module_& m) {
   // Ceres logs a warning through glog for every rejected step (an invalid
   // projection, by design) and for a rank-deficient covariance; the result
-  // dict reports both, and Python users cannot configure glog: keep errors only.
+  // reports both, and Python users cannot configure glog: keep errors only.
   FLAGS_minloglevel = google::GLOG_ERROR;
-  m.def("solve_calibration", &solve_calibration, nb::arg("model"), nb::arg("params"), nb::arg("fixed"),
-        nb::arg("board_points"), nb::arg("frame_index"), nb::arg("point_index"), nb::arg("uv"), nb::arg("poses"),
-        nb::arg("loss") = "huber", nb::arg("loss_scale_px") = 1.0, nb::arg("max_iterations") = 100,
-        nb::arg("fix_poses") = false, nb::arg("compute_covariance") = true, nb::arg("threads") = 2,
-        "Solves the paper's eq. 52 with Ceres: the intrinsics `params` (the model's order) and the\n"
-        "board poses `poses` (F, 7) = T_cam_board as qw qx qy qz tx ty tz, from corners `uv` (M, 2)\n"
-        "of board points board_points[point_index] seen in frames frame_index (int32, (M,)).\n"
-        "Returns a dict: params (N,), poses (F, 7), residuals (M, 2) = projected - observed (NaN\n"
-        "where invalid), valid (M,), initial_cost, final_cost (1/2 sum rho), iterations, converged,\n"
-        "message (Ceres'), solve_s (ceres::Solve only), covariance ((N, N), zero rows/columns for\n"
-        "fixed params, or None) and covariance_message. Raises ValueError for bad input.");
+  nb::exception<calib::CalibrationFailure>(m, "CalibrationFailure", PyExc_ValueError);
+
+  m.def(
+      "solve",
+      [](const nb::list& cameras, const std::vector<std::vector<std::string>>& fixed, const Rows<7>& T_cam_rig,
+         const std::vector<Rows<3>>& targets, int num_frames, const ObservationKeys& keys, const Rows<2>& uv,
+         const Rows<7>& T_rig_target, const std::optional<Flags>& use, const std::string& loss, double loss_scale_px,
+         int max_iterations, bool compute_covariance, int threads) {
+        const calib::Problem p = make_problem(cameras, fixed, T_cam_rig, targets, num_frames, keys, uv, T_rig_target);
+        const calib::SolveOptions o = solve_options(loss, loss_scale_px, max_iterations, compute_covariance, threads);
+        const std::vector<bool> u = flags(use);
+        calib::Solution s;
+        {
+          nb::gil_scoped_release release;
+          s = calib::solve(p, o, u);
+        }
+        return to_dict(s);
+      },
+      CONICA_PROBLEM_ARGS, nb::arg("use") = nb::none(), CONICA_SOLVE_ARGS,
+      "One Ceres solve of eq. 52 (conica/calib/solve.hpp). cameras: model objects; fixed: per camera\n"
+      "the names held fixed; T_cam_rig (C, 7); targets: (P, 3) arrays; keys (M, 4) int32 = camera,\n"
+      "frame, target, point; uv (M, 2); T_rig_target (num_frames * len(targets), 7), NaN rows for\n"
+      "unknown views; use (M,) bool or None. Poses are qw qx qy qz tx ty tz. Returns a dict:\n"
+      "cameras, T_cam_rig, T_rig_target (NaN rows where unknown), residuals (M, 2) = projected -\n"
+      "observed (NaN where invalid or unposed), covariance (per camera (N, N) or None),\n"
+      "covariance_message, initial_cost, final_cost, iterations, converged, message, solve_s.");
+
+  m.def(
+      "robust_fit",
+      [](const nb::list& cameras, const std::vector<std::vector<std::string>>& fixed, const Rows<7>& T_cam_rig,
+         const std::vector<Rows<3>>& targets, int num_frames, const ObservationKeys& keys, const Rows<2>& uv,
+         const Rows<7>& T_rig_target, const std::optional<Flags>& inliers, const std::string& loss,
+         double loss_scale_px, int max_iterations, bool compute_covariance, int threads) {
+        const calib::Problem p = make_problem(cameras, fixed, T_cam_rig, targets, num_frames, keys, uv, T_rig_target);
+        calib::RobustOptions o;
+        o.solve = solve_options(loss, loss_scale_px, max_iterations, compute_covariance, threads);
+        const std::vector<bool> start = flags(inliers);
+        calib::RobustFit fit;
+        {
+          nb::gil_scoped_release release;
+          fit = calib::robust_fit(p, o, start);
+        }
+        nb::dict d = to_dict(fit.solution);
+        std::vector<std::uint8_t> status;
+        for (auto s : fit.status) status.push_back(static_cast<std::uint8_t>(s));
+        d["status"] = numpy_array<std::uint8_t>({status.size()}, status);
+        d["view_rejected"] = nb::cast(fit.view_rejected);
+        d["threshold_px"] = nb::cast(fit.threshold_px);
+        d["rounds"] = fit.rounds;
+        d["solve_s"] = fit.solve_s;
+        return d;
+      },
+      CONICA_PROBLEM_ARGS, nb::arg("inliers") = nb::none(), CONICA_SOLVE_ARGS,
+      "The robust fit of conica/calib/solve.hpp: outlier rounds, view rejection, a last solve without\n"
+      "the loss and its covariance. Arguments as solve(); inliers (M,) bool or None is the starting\n"
+      "classification. Returns solve()'s dict (solve_s over every round) with status (M,) uint8\n"
+      "(0 inlier, 1 outlier, 2 invalid, 3 view rejected), view_rejected (per view, why; '' where\n"
+      "used), threshold_px (per camera) and rounds. Raises CalibrationFailure (a ValueError) when\n"
+      "fewer than 3 views can be fitted, ValueError for bad input.");
 }

@@ -1,27 +1,27 @@
-// The covariance of the intrinsics after a solve (section IV-A's estimate
-// alpha), with the pose blocks in the problem so that their uncertainty is
-// accounted for.
+// The covariance of each camera's intrinsics after a solve (section IV-A's
+// estimate alpha), with the pose blocks in the problem so that their
+// uncertainty is accounted for.
 #pragma once
 
 #include <ceres/problem.h>
 
-#include <Eigen/Core>
+#include <vector>
 
-#include <optional>
-#include <string>
+#include "conica/calib/solve.hpp"
 
 namespace conica::calib::detail {
 
-struct CovarianceOutcome {
-  std::optional<Eigen::MatrixXd> matrix;  ///< none when it cannot be computed
-  std::string message;                    ///< why not, or how it was scaled
+/// One camera's intrinsics block in the problem: its address and size.
+struct IntrinsicsBlock {
+  const double* values;
+  int size;
 };
 
-/// sigma2 (J^T J)^-1 restricted to the intrinsics block (n values), in its
-/// ambient coordinates: rows and columns of coordinates that the block's
-/// SubsetManifold holds fixed are zero. A rank-deficient Jacobian (an
-/// unobservable parameter) is reported, never returned as a matrix.
-CovarianceOutcome intrinsics_covariance(ceres::Problem& problem, const double* intrinsics, int n, double sigma2,
-                                        int threads);
+/// sigma2 (J^T J)^-1 restricted to each block, in its ambient coordinates:
+/// rows and columns of coordinates that the block's SubsetManifold holds
+/// fixed are zero. A rank-deficient Jacobian (an unobservable parameter) is
+/// reported, never returned as a matrix.
+std::vector<Covariance> intrinsics_covariance(ceres::Problem& problem, const std::vector<IntrinsicsBlock>& blocks,
+                                              double sigma2, int threads);
 
 }  // namespace conica::calib::detail

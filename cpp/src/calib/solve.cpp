@@ -1,28 +1,209 @@
-// The model-name boundary of the solver: dispatches once over the registry.
+// One Ceres solve of a calibration problem (conica/calib/solve.hpp has the
+// contract). Cameras cross as AnyCamera; each observation's residual block is
+// made for its camera's model type once, so the inner loop is the model's
+// template.
 #include "conica/calib/solve.hpp"
 
+#include <ceres/ceres.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
 #include <optional>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
-#include "conica/registry.hpp"
-#include "solve_model.hpp"
+#include "conica/calib/corner_cost.hpp"
+#include "covariance.hpp"
+#include "state.hpp"
+#include "validate.hpp"
 
 namespace conica::calib {
+namespace {
 
-CalibrationResult solve_calibration(std::string_view model, const std::vector<double>& params,
-                                    const Target& target, const std::vector<Observation>& observations,
-                                    const std::vector<Pose>& poses, const SolverOptions& options) {
-  std::optional<CalibrationResult> result;
-  std::string registered;
-  Models::for_each([&](auto entry) {
-    using Camera = typename decltype(entry)::template Model<double>;
-    registered += (registered.empty() ? "" : ", ") + std::string(Camera::kName);
-    if (model == Camera::kName) result = detail::solve_model<Camera>(params, target, observations, poses, options);
-  });
-  if (!result) {
-    throw std::invalid_argument("unknown camera model '" + std::string(model) + "' (registered: " + registered + ")");
+// Tighter than Ceres' defaults (1e-6, 1e-8): a calibration is small, and
+// correlated distortion terms (kb4's k1..k4) need the last few iterations.
+inline constexpr double kFunctionTolerance = 1e-10, kParameterTolerance = 1e-10;
+
+using PoseManifold = ceres::ProductManifold<ceres::QuaternionManifold, ceres::EuclideanManifold<3>>;
+
+/// Ceres' loss of that kind and scale (pixels); nullptr for Loss::kNone.
+std::unique_ptr<ceres::LossFunction> make_loss(Loss loss, double scale_px) {
+  switch (loss) {
+    case Loss::kHuber:
+      return std::make_unique<ceres::HuberLoss>(scale_px);
+    case Loss::kCauchy:
+      return std::make_unique<ceres::CauchyLoss>(scale_px);
+    case Loss::kNone:
+      break;
   }
-  return *std::move(result);
+  return nullptr;
+}
+
+/// Throws unless every used observation projects from the initial state:
+/// Ceres could not take a first step, and the caller's initialisation is wrong.
+void check_initial_projections(const Problem& problem, const std::vector<bool>& use,
+                               const std::vector<Pose>& T_cam_rig, const std::vector<std::optional<Pose>>& T_rig_target) {
+  std::vector<AnyCamera<double>> cameras;
+  for (const CameraSetup& c : problem.cameras) cameras.push_back(c.camera);
+  std::size_t invalid = 0, first = 0;
+  for (std::size_t k = 0; k < problem.observations.size(); ++k) {
+    if (!use.empty() && !use[k]) continue;
+    const Observation& o = problem.observations[k];
+    if (!detail::residual(o, cameras, T_cam_rig, T_rig_target, problem).allFinite() && invalid++ == 0) first = k;
+  }
+  if (invalid > 0) {
+    const Observation& o = problem.observations[first];
+    throw std::invalid_argument(std::to_string(invalid) +
+                                " observations do not project validly from the initial intrinsics and poses (the "
+                                "first: camera " + std::to_string(o.camera) + ", frame " + std::to_string(o.frame) +
+                                ", target " + std::to_string(o.target) + ", point " + std::to_string(o.point) + ")");
+  }
+}
+
+}  // namespace
+
+Solution solve(const Problem& problem, const SolveOptions& options, const std::vector<bool>& use) {
+  detail::check_problem(problem, options, use);
+  const int num_cameras = static_cast<int>(problem.cameras.size());
+  const int num_views = problem.num_views();
+
+  // The parameter blocks: Ceres changes them in place.
+  std::vector<std::vector<double>> intrinsics(num_cameras);
+  std::vector<Pose> T_cam_rig(num_cameras);
+  for (int c = 0; c < num_cameras; ++c) {
+    intrinsics[c] = detail::params_of(problem.cameras[c].camera);
+    T_cam_rig[c] = detail::normalized(problem.cameras[c].T_cam_rig);
+  }
+  std::vector<std::optional<Pose>> T_rig_target(num_views);
+  for (int v = 0; v < num_views; ++v) {
+    if (problem.T_rig_target[v]) T_rig_target[v] = detail::normalized(*problem.T_rig_target[v]);
+  }
+  check_initial_projections(problem, use, T_cam_rig, T_rig_target);
+
+  // The loss and the manifolds are shared by many blocks and outlive the
+  // problem, which does not own them.
+  const std::unique_ptr<ceres::LossFunction> loss = make_loss(options.loss, options.loss_scale_px);
+  PoseManifold pose_manifold;
+  std::vector<std::unique_ptr<ceres::SubsetManifold>> intrinsics_manifolds(num_cameras);
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem ceres_problem(problem_options);
+  std::vector<bool> view_solved(num_views, false), camera_solved(num_cameras, false);
+  long used = 0;
+  for (std::size_t k = 0; k < problem.observations.size(); ++k) {
+    if (!use.empty() && !use[k]) continue;
+    const Observation& o = problem.observations[k];
+    const int v = problem.view_of(o);
+    const Eigen::Vector3d& X = problem.targets[o.target].points[o.point];
+    std::visit(
+        [&](const auto& camera) {
+          using Camera = std::decay_t<decltype(camera)>;
+          if (o.camera == 0) {
+            ceres_problem.AddResidualBlock(new CornerCost<Camera>(X, o.uv), loss.get(), intrinsics[0].data(),
+                                           T_rig_target[v]->data());
+          } else {
+            ceres_problem.AddResidualBlock(new RigCornerCost<Camera>(X, o.uv), loss.get(), intrinsics[o.camera].data(),
+                                           T_cam_rig[o.camera].data(), T_rig_target[v]->data());
+          }
+        },
+        problem.cameras[o.camera].camera);
+    view_solved[v] = camera_solved[o.camera] = true;
+    ++used;
+  }
+  long dof = 0;
+  for (int v = 0; v < num_views; ++v) {
+    if (!view_solved[v]) continue;
+    ceres_problem.SetManifold(T_rig_target[v]->data(), &pose_manifold);
+    dof += 6;
+  }
+  for (int c = 0; c < num_cameras; ++c) {
+    if (!camera_solved[c]) continue;
+    if (c > 0) {
+      ceres_problem.SetManifold(T_cam_rig[c].data(), &pose_manifold);
+      dof += 6;
+    }
+    const std::vector<int> fixed = detail::fixed_indices(problem.cameras[c]);
+    std::visit(
+        [&](const auto& camera) {
+          using Camera = std::decay_t<decltype(camera)>;
+          double* block = intrinsics[c].data();
+          dof += Camera::kNumParams - static_cast<long>(fixed.size());
+          if (static_cast<int>(fixed.size()) == Camera::kNumParams) {
+            ceres_problem.SetParameterBlockConstant(block);
+            return;
+          }
+          if (!fixed.empty()) {
+            intrinsics_manifolds[c] = std::make_unique<ceres::SubsetManifold>(Camera::kNumParams, fixed);
+            ceres_problem.SetManifold(block, intrinsics_manifolds[c].get());
+          }
+          for (int i = 0; i < Camera::kNumParams; ++i) {
+            if (std::isfinite(Camera::kLowerBounds[i])) ceres_problem.SetParameterLowerBound(block, i, Camera::kLowerBounds[i]);
+            if (std::isfinite(Camera::kUpperBounds[i])) ceres_problem.SetParameterUpperBound(block, i, Camera::kUpperBounds[i]);
+          }
+        },
+        problem.cameras[c].camera);
+  }
+
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::DENSE_SCHUR;
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.function_tolerance = kFunctionTolerance;
+  solver_options.parameter_tolerance = kParameterTolerance;
+  solver_options.num_threads = options.threads;
+  solver_options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  const auto start = std::chrono::steady_clock::now();
+  if (used > 0) ceres::Solve(solver_options, &ceres_problem, &summary);
+  const auto stop = std::chrono::steady_clock::now();
+
+  Solution solution;
+  for (int c = 0; c < num_cameras; ++c) {
+    solution.cameras.push_back(detail::with_params(problem.cameras[c].camera, intrinsics[c]));
+    solution.T_cam_rig.push_back(detail::normalized(T_cam_rig[c]));
+  }
+  for (const auto& pose : T_rig_target) {
+    solution.T_rig_target.push_back(pose ? std::optional<Pose>(detail::normalized(*pose)) : std::nullopt);
+  }
+  solution.initial_cost = summary.initial_cost;
+  solution.final_cost = summary.final_cost;
+  solution.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
+  solution.converged = summary.termination_type == ceres::CONVERGENCE;
+  solution.message = used > 0 ? summary.message : "nothing to solve: no observation is used";
+  solution.solve_s = std::chrono::duration<double>(stop - start).count();
+  solution.residuals = detail::residuals(problem, solution);
+
+  solution.covariance.assign(num_cameras, Covariance{});
+  const long redundancy = 2 * used - dof;
+  for (int c = 0; c < num_cameras; ++c) {
+    Covariance& cov = solution.covariance[c];
+    if (!options.compute_covariance) {
+      cov.message = "not computed (compute_covariance is false)";
+    } else if (!camera_solved[c]) {
+      cov.message = "not computed: the camera has no used observations";
+    } else if (!summary.IsSolutionUsable()) {
+      cov.message = "not computed: the solve failed (" + summary.message + ")";
+    } else if (redundancy <= 0) {
+      cov.message = "not computed: 2 M = " + std::to_string(2 * used) + " residuals do not exceed the " +
+                    std::to_string(dof) + " free parameters";
+    }
+  }
+  if (options.compute_covariance && summary.IsSolutionUsable() && redundancy > 0) {
+    std::vector<detail::IntrinsicsBlock> blocks;
+    std::vector<int> which;
+    for (int c = 0; c < num_cameras; ++c) {
+      if (!camera_solved[c]) continue;
+      blocks.push_back({intrinsics[c].data(), static_cast<int>(intrinsics[c].size())});
+      which.push_back(c);
+    }
+    const double sigma2 = 2.0 * summary.final_cost / static_cast<double>(redundancy);
+    std::vector<Covariance> computed = detail::intrinsics_covariance(ceres_problem, blocks, sigma2, options.threads);
+    for (std::size_t i = 0; i < which.size(); ++i) solution.covariance[which[i]] = std::move(computed[i]);
+  }
+  return solution;
 }
 
 }  // namespace conica::calib

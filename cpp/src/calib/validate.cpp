@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 #include <tuple>
 
 namespace conica::calib::detail {
@@ -12,58 +13,43 @@ namespace {
 
 [[noreturn]] void fail(const std::string& what) { throw std::invalid_argument(what); }
 
-std::string join(const std::vector<std::string>& names) {
+std::string join(const char* const* names, int n) {
   std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : " ") + n;
+  for (int i = 0; i < n; ++i) out += (i ? " " : "") + std::string(names[i]);
   return out;
 }
 
-}  // namespace
+void check_pose(const Pose& p, const std::string& what) {
+  if (!p.allFinite()) fail(what + " is not finite");
+  if (!(p.head<4>().norm() > 0.0)) fail(what + ": the quaternion is zero");
+}
 
-void check_observations(const Target& target, const std::vector<Observation>& observations, int num_frames) {
-  const int num_points = static_cast<int>(target.points.size());
-  for (int i = 0; i < num_points; ++i) {
-    if (!target.points[i].allFinite()) fail("board_points[" + std::to_string(i) + "] is not finite");
-  }
-  if (num_frames < 1) fail("poses: at least one frame is needed");
-  std::vector<int> per_frame(num_frames, 0);
-  std::set<std::tuple<int, int, int>> seen;
-  for (std::size_t k = 0; k < observations.size(); ++k) {
-    const Observation& o = observations[k];
-    const std::string at = "observation " + std::to_string(k);
-    if (o.camera != 0) fail(at + ": camera " + std::to_string(o.camera) + ", but only one camera (0) is supported");
-    if (o.frame < 0 || o.frame >= num_frames) {
-      fail("frame_index[" + std::to_string(k) + "] = " + std::to_string(o.frame) + " is outside [0, " +
-           std::to_string(num_frames) + ") (one pose per frame)");
-    }
-    if (o.point < 0 || o.point >= num_points) {
-      fail("point_index[" + std::to_string(k) + "] = " + std::to_string(o.point) + " is outside [0, " +
-           std::to_string(num_points) + ") (one board point per id)");
-    }
-    if (!o.uv.allFinite()) fail("uv[" + std::to_string(k) + "] is not finite");
-    if (!seen.emplace(o.camera, o.frame, o.point).second) {
-      fail(at + ": frame " + std::to_string(o.frame) + " observes point " + std::to_string(o.point) + " twice");
-    }
-    ++per_frame[o.frame];
-  }
-  const auto empty = std::find(per_frame.begin(), per_frame.end(), 0);
-  if (empty != per_frame.end()) {
-    fail("frame " + std::to_string(empty - per_frame.begin()) +
-         " has no observations (drop it and its pose, or give it corners)");
+/// The camera's fixed names known, its intrinsics inside the model's bounds.
+void check_camera(const CameraSetup& setup, int c) {
+  const std::string at = "cameras[" + std::to_string(c) + "]";
+  fixed_indices(setup);
+  std::visit(
+      [&](const auto& camera) {
+        using Camera = std::decay_t<decltype(camera)>;
+        for (int i = 0; i < Camera::kNumParams; ++i) {
+          const double v = camera.params()[i];
+          if (!(v >= Camera::kLowerBounds[i] && v <= Camera::kUpperBounds[i])) {
+            std::ostringstream s;
+            s.precision(17);
+            s << at << " (" << Camera::kName << "): initial " << Camera::kParamNames[i] << " = " << v
+              << " is outside its bounds [" << Camera::kLowerBounds[i] << ", " << Camera::kUpperBounds[i] << "]";
+            fail(s.str());
+          }
+        }
+      },
+      setup.camera);
+  check_pose(setup.T_cam_rig, at + ".T_cam_rig");
+  if (c == 0 && setup.T_cam_rig != identity_pose()) {
+    fail("cameras[0].T_cam_rig must be the identity: camera 0 defines the rig frame");
   }
 }
 
-void check_poses(const std::vector<Pose>& poses) {
-  for (std::size_t j = 0; j < poses.size(); ++j) {
-    const Pose& p = poses[j];
-    if (!p.q_cam_board.coeffs().allFinite() || !p.t_cam_board.allFinite()) {
-      fail("poses[" + std::to_string(j) + "] is not finite");
-    }
-    if (!(p.q_cam_board.norm() > 0.0)) fail("poses[" + std::to_string(j) + "]: the quaternion is zero");
-  }
-}
-
-void check_options(const SolverOptions& options) {
+void check_options(const SolveOptions& options) {
   if (options.loss != Loss::kNone && !(options.loss_scale_px > 0.0 && std::isfinite(options.loss_scale_px))) {
     std::ostringstream s;
     s << "loss_scale_px must be a finite number > 0, got " << options.loss_scale_px;
@@ -73,28 +59,78 @@ void check_options(const SolverOptions& options) {
   if (options.threads < 1) fail("threads must be >= 1, got " + std::to_string(options.threads));
 }
 
-std::vector<int> fixed_indices(const std::vector<std::string>& fixed, const std::vector<std::string>& param_names,
-                               const std::string& model) {
-  std::set<int> out;
-  for (const auto& name : fixed) {
-    const auto it = std::find(param_names.begin(), param_names.end(), name);
-    if (it == param_names.end()) {
-      fail("fixed: '" + name + "' is not a parameter of " + model + " (parameters: " + join(param_names) + ")");
-    }
-    out.insert(static_cast<int>(it - param_names.begin()));
+void check_range(const char* what, std::size_t k, int value, int size, const char* per) {
+  if (value < 0 || value >= size) {
+    fail("observation " + std::to_string(k) + ": " + what + " " + std::to_string(value) + " is outside [0, " +
+         std::to_string(size) + ") (" + per + ")");
   }
-  return {out.begin(), out.end()};
 }
 
-void check_bounds(const std::vector<double>& params, const std::vector<std::string>& param_names,
-                  const std::vector<double>& lower, const std::vector<double>& upper, const std::string& model) {
-  for (std::size_t i = 0; i < params.size(); ++i) {
-    if (!(params[i] >= lower[i] && params[i] <= upper[i])) {
-      std::ostringstream s;
-      s.precision(17);
-      s << model << ": initial " << param_names[i] << " = " << params[i] << " is outside its bounds [" << lower[i]
-        << ", " << upper[i] << "]";
-      fail(s.str());
+}  // namespace
+
+std::vector<int> fixed_indices(const CameraSetup& setup) {
+  return std::visit(
+      [&](const auto& camera) {
+        using Camera = std::decay_t<decltype(camera)>;
+        const auto& names = Camera::kParamNames;
+        std::set<int> out;
+        for (const auto& name : setup.fixed) {
+          const auto it = std::find(names.begin(), names.end(), name);
+          if (it == names.end()) {
+            fail("fixed: '" + name + "' is not a parameter of " + Camera::kName +
+                 " (parameters: " + join(names.data(), Camera::kNumParams) + ")");
+          }
+          out.insert(static_cast<int>(it - names.begin()));
+        }
+        return std::vector<int>(out.begin(), out.end());
+      },
+      setup.camera);
+}
+
+void check_problem(const Problem& problem, const SolveOptions& options, const std::vector<bool>& use) {
+  check_options(options);
+  const int num_cameras = static_cast<int>(problem.cameras.size());
+  const int num_targets = static_cast<int>(problem.targets.size());
+  if (num_cameras < 1) fail("cameras: at least one camera is needed");
+  if (num_targets < 1) fail("targets: at least one target is needed");
+  if (problem.num_frames < 1) fail("num_frames: at least one frame is needed");
+  for (int c = 0; c < num_cameras; ++c) check_camera(problem.cameras[c], c);
+  for (int t = 0; t < num_targets; ++t) {
+    const auto& points = problem.targets[t].points;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (!points[i].allFinite()) {
+        fail("targets[" + std::to_string(t) + "].points[" + std::to_string(i) + "] is not finite");
+      }
+    }
+  }
+  if (static_cast<int>(problem.T_rig_target.size()) != problem.num_views()) {
+    fail("T_rig_target: " + std::to_string(problem.T_rig_target.size()) + " poses for " +
+         std::to_string(problem.num_views()) + " views (one per frame and target)");
+  }
+  for (int v = 0; v < problem.num_views(); ++v) {
+    if (problem.T_rig_target[v]) check_pose(*problem.T_rig_target[v], "T_rig_target[" + std::to_string(v) + "]");
+  }
+  if (!use.empty() && use.size() != problem.observations.size()) {
+    fail("use: " + std::to_string(use.size()) + " flags for " + std::to_string(problem.observations.size()) +
+         " observations");
+  }
+  std::set<std::tuple<int, int, int, int>> seen;
+  for (std::size_t k = 0; k < problem.observations.size(); ++k) {
+    const Observation& o = problem.observations[k];
+    check_range("camera", k, o.camera, num_cameras, "one per camera");
+    check_range("frame", k, o.frame, problem.num_frames, "one per frame");
+    check_range("target", k, o.target, num_targets, "one per target");
+    check_range("point", k, o.point, static_cast<int>(problem.targets[o.target].points.size()),
+                "one per target point");
+    if (!o.uv.allFinite()) fail("observation " + std::to_string(k) + ": the pixel is not finite");
+    if (!seen.emplace(o.camera, o.frame, o.target, o.point).second) {
+      fail("observation " + std::to_string(k) + ": camera " + std::to_string(o.camera) + " sees point " +
+           std::to_string(o.point) + " of target " + std::to_string(o.target) + " twice in frame " +
+           std::to_string(o.frame));
+    }
+    if ((use.empty() || use[k]) && !problem.T_rig_target[problem.view_of(o)]) {
+      fail("observation " + std::to_string(k) + " is used, but its view (frame " + std::to_string(o.frame) +
+           ", target " + std::to_string(o.target) + ") has no pose");
     }
   }
 }

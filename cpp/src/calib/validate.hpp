@@ -1,32 +1,26 @@
-// Checks of a calibration's inputs, shared by every model. Each throws
-// std::invalid_argument naming the field and the problem.
+// Checks of a calibration problem's inputs, shared by every model. Each
+// throws std::invalid_argument naming the field and the problem.
 #pragma once
 
-#include <array>
-#include <string>
 #include <vector>
 
-#include "conica/calib/pose.hpp"
 #include "conica/calib/problem.hpp"
+#include "conica/calib/solve.hpp"
 
 namespace conica::calib::detail {
 
-/// Ids, frames and cameras in range, finite values, no (camera, frame, point)
-/// twice, every frame observed at least once.
-void check_observations(const Target& target, const std::vector<Observation>& observations, int num_frames);
+/// Cameras, targets, observations, poses and options of a solve:
+/// - at least one camera; camera 0's T_cam_rig the identity (it is the rig frame);
+/// - every camera's fixed names among its parameters, its intrinsics inside the model's bounds;
+/// - finite target points, extrinsics and view poses, quaternions of non-zero norm;
+/// - observations with camera, frame, target and point in range, finite pixels, no
+///   (camera, frame, target, point) twice; `use` empty or one flag per observation;
+/// - every used observation's view posed;
+/// - the options' numbers in range.
+void check_problem(const Problem& problem, const SolveOptions& options, const std::vector<bool>& use);
 
-/// Finite values and a quaternion of non-zero norm.
-void check_poses(const std::vector<Pose>& poses);
-
-/// SolverOptions' numbers in range.
-void check_options(const SolverOptions& options);
-
-/// Indices of `fixed` among `param_names`, sorted, each once.
-std::vector<int> fixed_indices(const std::vector<std::string>& fixed, const std::vector<std::string>& param_names,
-                               const std::string& model);
-
-/// Initial params inside [lower, upper] (the model's optimiser bounds).
-void check_bounds(const std::vector<double>& params, const std::vector<std::string>& param_names,
-                  const std::vector<double>& lower, const std::vector<double>& upper, const std::string& model);
+/// Indices of the camera's fixed parameters (CameraSetup::fixed) in its
+/// model's order, sorted, each once; throws for a name the model lacks.
+std::vector<int> fixed_indices(const CameraSetup& camera);
 
 }  // namespace conica::calib::detail

@@ -6,7 +6,14 @@
 //   d r / d pose  = d_uv_d_X * d X_cam / d pose   (pose.hpp; eq. 50 for EUCM).
 //
 // Parameter blocks: the intrinsics (Camera::kNumParams, the model's order)
-// and the pose block T_cam_board (7, pose.hpp). Jacobians are row-major.
+// and the pose block T_cam_target (7, transforms.hpp); RigCornerCost puts the
+// camera's extrinsics T_cam_rig between them and takes the view's pose
+// T_rig_target:
+//
+//   d r / d T_cam_rig    = d_uv_d_X * d X_cam / d T_cam_rig         at X_rig,
+//   d r / d T_rig_target = d_uv_d_X * R_cam_rig * d X_rig / d T_rig_target.
+//
+// Jacobians are row-major.
 //
 // One residual block per corner, so that Ceres' robust loss weighs each corner
 // on its own (a loss acts on a whole block). Measured on 40 frames of a 9 x 6
@@ -25,26 +32,26 @@
 #include <Eigen/Core>
 
 #include "conica/calib/camera_cache.hpp"
-#include "conica/calib/pose.hpp"
+#include "conica/transforms.hpp"
 #include "conica/types.hpp"
 
 namespace conica::calib {
 
 template <typename Camera>
-class CornerCost final : public ceres::SizedCostFunction<2, Camera::kNumParams, kPoseBlockSize> {
+class CornerCost final : public ceres::SizedCostFunction<2, Camera::kNumParams, kPoseSize> {
  public:
   static constexpr int N = Camera::kNumParams;
 
-  CornerCost(const Eigen::Vector3d& board_point, const Eigen::Vector2d& observed_uv)
-      : board_point_(board_point), observed_uv_(observed_uv) {}
+  CornerCost(const Eigen::Vector3d& target_point, const Eigen::Vector2d& observed_uv)
+      : target_point_(target_point), observed_uv_(observed_uv) {}
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const Camera* camera = cached_camera<Camera>(parameters[0]);
     if (!camera) return false;
     double* d_r_d_params = jacobians ? jacobians[0] : nullptr;
     double* d_r_d_pose = jacobians ? jacobians[1] : nullptr;
-    Eigen::Matrix<double, 3, kPoseBlockSize, Eigen::RowMajor> d_Xc_d_pose;
-    const Vec3<double> Xc = transform_point(parameters[1], board_point_, d_r_d_pose ? &d_Xc_d_pose : nullptr);
+    Eigen::Matrix<double, 3, kPoseSize, Eigen::RowMajor> d_Xc_d_pose;
+    const Vec3<double> Xc = transform_point(parameters[1], target_point_, d_r_d_pose ? &d_Xc_d_pose : nullptr);
     Vec2<double> uv;
     Mat23<double> d_uv_d_X;
     Mat2N<double, N> d_uv_d_params;
@@ -54,12 +61,51 @@ class CornerCost final : public ceres::SizedCostFunction<2, Camera::kNumParams, 
     residuals[0] = uv[0] - observed_uv_[0];
     residuals[1] = uv[1] - observed_uv_[1];
     if (d_r_d_params) Eigen::Map<Mat2N<double, N>>{d_r_d_params} = d_uv_d_params;
-    if (d_r_d_pose) Eigen::Map<Mat2N<double, kPoseBlockSize>>{d_r_d_pose} = d_uv_d_X * d_Xc_d_pose;
+    if (d_r_d_pose) Eigen::Map<Mat2N<double, kPoseSize>>{d_r_d_pose} = d_uv_d_X * d_Xc_d_pose;
     return true;
   }
 
  private:
-  Eigen::Vector3d board_point_;
+  Eigen::Vector3d target_point_;
+  Eigen::Vector2d observed_uv_;
+};
+
+template <typename Camera>
+class RigCornerCost final : public ceres::SizedCostFunction<2, Camera::kNumParams, kPoseSize, kPoseSize> {
+ public:
+  static constexpr int N = Camera::kNumParams;
+
+  RigCornerCost(const Eigen::Vector3d& target_point, const Eigen::Vector2d& observed_uv)
+      : target_point_(target_point), observed_uv_(observed_uv) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const Camera* camera = cached_camera<Camera>(parameters[0]);
+    if (!camera) return false;
+    double* d_r_d_params = jacobians ? jacobians[0] : nullptr;
+    double* d_r_d_cam_rig = jacobians ? jacobians[1] : nullptr;
+    double* d_r_d_rig_target = jacobians ? jacobians[2] : nullptr;
+    const bool want_X = d_r_d_cam_rig || d_r_d_rig_target;
+    Eigen::Matrix<double, 3, kPoseSize, Eigen::RowMajor> d_Xr_d_rig_target, d_Xc_d_cam_rig;
+    const Vec3<double> Xr = transform_point(parameters[2], target_point_, d_r_d_rig_target ? &d_Xr_d_rig_target : nullptr);
+    const Vec3<double> Xc = transform_point(parameters[1], Xr, d_r_d_cam_rig ? &d_Xc_d_cam_rig : nullptr);
+    Vec2<double> uv;
+    Mat23<double> d_uv_d_X;
+    Mat2N<double, N> d_uv_d_params;
+    if (!camera->project(Xc, uv, want_X ? &d_uv_d_X : nullptr, d_r_d_params ? &d_uv_d_params : nullptr)) return false;
+    residuals[0] = uv[0] - observed_uv_[0];
+    residuals[1] = uv[1] - observed_uv_[1];
+    if (d_r_d_params) Eigen::Map<Mat2N<double, N>>{d_r_d_params} = d_uv_d_params;
+    if (d_r_d_cam_rig) Eigen::Map<Mat2N<double, kPoseSize>>{d_r_d_cam_rig} = d_uv_d_X * d_Xc_d_cam_rig;
+    if (d_r_d_rig_target) {
+      const Eigen::Matrix3d R_cam_rig =
+          Eigen::Quaterniond(parameters[1][0], parameters[1][1], parameters[1][2], parameters[1][3]).toRotationMatrix();
+      Eigen::Map<Mat2N<double, kPoseSize>>{d_r_d_rig_target} = d_uv_d_X * R_cam_rig * d_Xr_d_rig_target;
+    }
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d target_point_;
   Eigen::Vector2d observed_uv_;
 };
 

@@ -1,49 +1,68 @@
-// conica/calib/problem.hpp — the data of a calibration (the paper's eq. 52):
-// a target of known 3-D points, observations of them keyed by
-// (camera, frame, point id), and the options of the solve.
+// conica/calib/problem.hpp — what a calibration solves (the paper's eq. 52,
+// generalised to rigs and several targets):
 //
-//   E = sum_i sum_j rho(|f(T_j X_i, alpha) - p_ij|^2)          (eq. 52)
+//   E = sum_k rho(|f_c(T_c_rig T_rig_t(j) X_t,i , alpha_c) - p_k|^2)      (eq. 52)
 //
-// with T_j = T_cam_board of frame j, alpha the intrinsics of the camera model
-// f and rho the robust loss (identity for Loss::kNone).
+// over the observations k = (camera c, frame j, target t, point i) with
+// measured pixel p_k; f_c is camera c's model with intrinsics alpha_c,
+// T_c_rig its extrinsics (camera 0 defines the rig frame: identity, held
+// fixed), T_rig_t(j) the pose of target t in frame j (one "view"), and rho the
+// robust loss. A single camera and one checkerboard is the smallest case: one
+// camera, one target, T_rig_target = T_cam_board per frame.
 //
-// One camera is solved today; the keys already carry a camera index so that
-// rigs (one T_cam_rig per camera) fit without changing the observation
-// layout. Several boards with known relative poses are one Target whose ids
-// run over all of them.
+// Poses are conica::Pose (transforms.hpp: qw qx qy qz tx ty tz,
+// target-from-source).
 #pragma once
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "conica/registry.hpp"
+#include "conica/transforms.hpp"
+
 namespace conica::calib {
 
-/// A set of known 3-D points in the target frame; a point's id is its index.
+/// A rigid set of known 3-D points in the target's frame (a planar board,
+/// several boards with known relative poses, ...); a point's id is its index.
 struct Target {
   std::vector<Eigen::Vector3d> points;
 };
 
-/// One detected target point in one image.
+/// One camera of the problem: its model with the initial intrinsics, which
+/// of them are held fixed (by name), and its extrinsics T_cam_rig.
+struct CameraSetup {
+  AnyCamera<double> camera;
+  std::vector<std::string> fixed;
+  Pose T_cam_rig = identity_pose();  ///< camera 0's is the rig frame: identity, never solved
+};
+
+/// One measured target point in one image.
 struct Observation {
-  int camera = 0;       ///< index of the camera (only 0 is supported yet)
-  int frame = 0;        ///< index of the frame, i.e. of its pose T_cam_board
-  int point = 0;        ///< id of the target point
-  Eigen::Vector2d uv;   ///< measured pixel, OpenCV's pixel-centre convention
+  int camera = 0;      ///< index into Problem::cameras
+  int frame = 0;       ///< index of the frame (the instant of the rig's pose)
+  int target = 0;      ///< index into Problem::targets
+  int point = 0;       ///< id of the target point
+  Eigen::Vector2d uv;  ///< measured pixel, OpenCV's pixel-centre convention
+};
+
+struct Problem {
+  std::vector<CameraSetup> cameras;
+  std::vector<Target> targets;
+  int num_frames = 0;
+  std::vector<Observation> observations;
+  /// T_rig_target of every view, at view_index(frame, target); none where
+  /// unknown (such a view is not solved, and its observations are not used).
+  std::vector<std::optional<Pose>> T_rig_target;
+
+  int num_views() const { return num_frames * static_cast<int>(targets.size()); }
+  int view_index(int frame, int target) const { return frame * static_cast<int>(targets.size()) + target; }
+  int view_of(const Observation& o) const { return view_index(o.frame, o.target); }
 };
 
 enum class Loss { kNone, kHuber, kCauchy };
-
-struct SolverOptions {
-  std::vector<std::string> fixed;  ///< names of intrinsics held at their initial value
-  Loss loss = Loss::kHuber;
-  double loss_scale_px = 1.0;      ///< where the robust loss leaves the quadratic, pixels
-  int max_iterations = 100;
-  bool fix_poses = false;
-  bool compute_covariance = true;
-  int threads = 2;
-};
 
 /// Parses "none", "huber" or "cauchy"; throws std::invalid_argument otherwise.
 Loss parse_loss(const std::string& name);
