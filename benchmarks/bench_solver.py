@@ -40,6 +40,7 @@ import conica
 from conica import _core
 from conica.synth import sample_poses
 from conica.synth.presets import preset
+from conica.transforms import transform
 
 BOARD = conica.Checkerboard(cols=9, rows=6, square=0.025)
 NOISE_PX = 0.3
@@ -58,35 +59,14 @@ ROUGH_START: Dict[str, List[float]] = {
 }
 
 
-def quaternion_wxyz(R: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w x y z) of a rotation matrix (Shepperd's method)."""
-    m = R
-    trace = np.trace(m)
-    if trace > 0:
-        s = 2 * np.sqrt(1 + trace)
-        q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
-    else:
-        i = int(np.argmax(np.diag(m)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2 * np.sqrt(1 + m[i, i] - m[j, j] - m[k, k])
-        q = [0.0] * 4
-        q[0] = (m[k, j] - m[j, k]) / s
-        q[1 + i] = 0.25 * s
-        q[1 + j] = (m[j, i] + m[i, j]) / s
-        q[1 + k] = (m[k, i] + m[i, k]) / s
-    q = np.array(q)
-    return q / np.linalg.norm(q)
-
-
 def make_corners(n_frames: int, seed: int):
     """Poses (F, 7) qw..tz and noisy corners (F, P, 2) through the fisheye185 lens."""
     lens = preset("fisheye185")
     rng = np.random.default_rng(seed)
-    T = sample_poses(lens.camera, BOARD, n_frames, rng, max_angle=lens.half_fov)
-    X = np.einsum("fij,pj->fpi", T[:, :3, :3], BOARD.points) + T[:, None, :3, 3]
+    poses = sample_poses(lens.camera, BOARD, n_frames, rng, max_angle=lens.half_fov)
+    X = np.stack([transform(T, BOARD.points) for T in poses])
     uv, valid = lens.camera.project(X)
     assert valid.all()
-    poses = np.array([np.r_[quaternion_wxyz(t[:3, :3]), t[:3, 3]] for t in T])
     return lens.camera.size, poses, uv + NOISE_PX * rng.standard_normal(uv.shape)
 
 
@@ -119,22 +99,26 @@ def median_time(run: Callable[[], object], repeats: int) -> Tuple[float, object]
 
 def bench_conica(model: str, poses, uv, repeats: int, threads: int) -> Dict[str, object]:
     n_frames, n_points = uv.shape[:2]
-    args = dict(
-        board_points=BOARD.points,
-        frame_index=np.repeat(np.arange(n_frames), n_points).astype(np.int32),
-        point_index=np.tile(np.arange(n_points), n_frames).astype(np.int32),
-        uv=uv.reshape(-1, 2),
-        fixed=["k3"] if model == "ucmd" else [],
-        threads=threads,
-    )
-    fit = _core.solve_calibration(model, np.array(ROUGH_START[model], float), poses=poses, **args)
+    keys = np.zeros((n_frames * n_points, 4), dtype=np.int32)
+    keys[:, 1] = np.repeat(np.arange(n_frames), n_points)
+    keys[:, 3] = np.tile(np.arange(n_points), n_frames)
+    cls = conica.MODELS[model]
+
+    def solve(params, start_poses):
+        r = _core.solve(cameras=[cls.from_params(params)._impl], fixed=[["k3"] if model == "ucmd" else []],
+                        T_cam_rig=np.array([[1.0, 0, 0, 0, 0, 0, 0]]), targets=[BOARD.points], num_frames=n_frames,
+                        keys=keys, uv=uv.reshape(-1, 2), T_rig_target=start_poses, threads=threads)
+        r["params"] = np.asarray(r["cameras"][0].params)
+        return r
+
+    fit = solve(np.array(ROUGH_START[model], float), poses)
     if not fit["converged"]:
         raise RuntimeError(f"{model}: the untimed first fit did not converge: {fit['message']}")
-    start, start_poses = moved(fit["params"], fit["poses"], seed=7)
+    start, start_poses = moved(fit["params"], fit["T_rig_target"], seed=7)
     solves: List[float] = []
 
     def run():
-        r = _core.solve_calibration(model, start, poses=start_poses, **args)
+        r = solve(start, start_poses)
         solves.append(r["solve_s"])
         return r
 

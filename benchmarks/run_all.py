@@ -44,6 +44,7 @@ class Section:
 SECTIONS = [
     Section("Camera models", "run_models.py"),
     Section("Calibration solve", "bench_solver.py"),
+    Section("Calibration end to end", "bench_calibrate.py"),
     Section("Rectification", "bench_rectify.py"),
     Section("Synthetic rendering", "bench_render.py"),
 ]

@@ -57,7 +57,7 @@ def test_example_file_loads(tmp_path):
 def test_round_trip_is_exact(sample, tmp_path):
     cam = sample.camera()
     path = tmp_path / "cam.yaml"
-    cam.save(path)
+    conica.save(cam, path)
     back = conica.load(path)
     assert type(back) is type(cam) and back.size == cam.size
     assert np.array_equal(back.params, cam.params)
@@ -66,14 +66,14 @@ def test_round_trip_is_exact(sample, tmp_path):
 def test_round_trip_keeps_every_digit(tmp_path):
     awkward = dict(fu=0.1 + 0.2, fv=1 / 3, u0=np.nextafter(640.0, 0.0), v0=2.0 ** -30, alpha=0.7, beta=1e-300)
     cam = conica.EUCM(**awkward, size=(1280, 960))
-    cam.save(tmp_path / "cam.yaml")
+    conica.save(cam, tmp_path / "cam.yaml")
     assert np.array_equal(conica.load(tmp_path / "cam.yaml").params, cam.params)
 
 
 def test_extra_blocks_survive_the_round_trip(tmp_path):
     extra = {"stddev": {"fu": 0.02, "alpha": 1e-4}, "calibration": {"images": 138, "lens": "FE185C057HA-1"}}
     cam = conica.load(_write(tmp_path, EUCM_FILE))
-    cam.save(tmp_path / "out.yaml", **extra)
+    conica.save(cam, tmp_path / "out.yaml", **extra)
     back, back_extra = load_with_extra(tmp_path / "out.yaml")
     assert back == cam and back_extra == extra
 
@@ -85,7 +85,7 @@ def test_extra_blocks_are_read(tmp_path):
 
 def test_saved_file_has_the_documented_layout(tmp_path):
     cam = conica.load(_write(tmp_path, EUCM_FILE))
-    cam.save(tmp_path / "out.yaml")
+    conica.save(cam, tmp_path / "out.yaml")
     doc = yaml.safe_load((tmp_path / "out.yaml").read_text())
     assert list(doc) == ["model", "image_size", "params"]
     assert doc["model"] == "eucm" and doc["image_size"] == [1296, 966]
@@ -95,14 +95,14 @@ def test_saved_file_has_the_documented_layout(tmp_path):
 def test_save_refuses_extra_blocks_named_like_the_camera(tmp_path):
     cam = conica.load(_write(tmp_path, EUCM_FILE))
     with pytest.raises(ValueError, match="model"):
-        cam.save(tmp_path / "out.yaml", model="ucm")
+        conica.save(cam, tmp_path / "out.yaml", model="ucm")
     assert not (tmp_path / "out.yaml").exists()
 
 
 def test_save_needs_a_size(tmp_path):
     cam = conica.EUCM(fu=1, fv=1, u0=0, v0=0, alpha=0.5, beta=1)
     with pytest.raises(ValueError, match="size"):
-        cam.save(tmp_path / "out.yaml")
+        conica.save(cam, tmp_path / "out.yaml")
     assert list(tmp_path.iterdir()) == []
 
 
@@ -180,16 +180,16 @@ def test_rejects_a_folder(tmp_path):
 # --- atomic saving ---------------------------------------------------------------
 
 def test_save_leaves_no_temporary_files(tmp_path):
-    conica.load(_write(tmp_path, EUCM_FILE)).save(tmp_path / "out.yaml")
+    conica.save(conica.load(_write(tmp_path, EUCM_FILE)), tmp_path / "out.yaml")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["camera.yaml", "out.yaml"]
 
 
 def test_save_replaces_an_existing_file_whole(tmp_path):
     cam = conica.load(_write(tmp_path, EUCM_FILE))
     fresh = tmp_path / "fresh.yaml"
-    cam.save(fresh)
+    conica.save(cam, fresh)
     existing = _write(tmp_path, "# an older, longer file\n" * 2000, "existing.yaml")
-    cam.save(existing)
+    conica.save(cam, existing)
     assert existing.read_text() == fresh.read_text()
     assert conica.load(existing) == cam
 
@@ -203,7 +203,7 @@ def test_failed_save_keeps_the_old_file(tmp_path, monkeypatch):
 
     monkeypatch.setattr(os, "replace", fail)
     with pytest.raises(OSError, match="disk full"):
-        cam.save(old)
+        conica.save(cam, old)
     monkeypatch.undo()
     assert old.read_text() == EUCM_FILE
     assert [p.name for p in tmp_path.iterdir()] == ["existing.yaml"]
@@ -214,7 +214,7 @@ def test_save_gives_a_new_file_the_mode_a_plain_open_would(tmp_path):
     plain = tmp_path / "plain.txt"
     plain.write_text("x")
     path = tmp_path / "camera.yaml"
-    conica.EUCM(fu=300, fv=300, u0=320, v0=240, alpha=0.6, beta=1.0, size=(640, 480)).save(path)
+    conica.save(conica.EUCM(fu=300, fv=300, u0=320, v0=240, alpha=0.6, beta=1.0, size=(640, 480)), path)
     assert path.stat().st_mode & 0o777 == plain.stat().st_mode & 0o777
 
 
@@ -222,5 +222,5 @@ def test_save_keeps_the_mode_of_the_file_it_replaces(tmp_path):
     path = tmp_path / "camera.yaml"
     path.write_text("old")
     os.chmod(path, 0o640)
-    conica.EUCM(fu=300, fv=300, u0=320, v0=240, alpha=0.6, beta=1.0, size=(640, 480)).save(path)
+    conica.save(conica.EUCM(fu=300, fv=300, u0=320, v0=240, alpha=0.6, beta=1.0, size=(640, 480)), path)
     assert path.stat().st_mode & 0o777 == 0o640

@@ -26,7 +26,7 @@ def _run(*args: str) -> subprocess.CompletedProcess:
 
 def _camera_file(tmp_path: Path, sample_id: str) -> Path:
     path = tmp_path / f"{sample_id}.yaml"
-    SAMPLES[sample_id].camera().save(path)
+    conica.save(SAMPLES[sample_id].camera(), path)
     return path
 
 

@@ -5,7 +5,10 @@ catadioptric cameras, built around the Enhanced Unified Camera Model
 Conventions: docs/conventions.md. Models: docs/models.md.
 """
 
+__version__ = "0.1.0"
+
 from . import eucm
+from .calib.calibrate import calibrate
 from .camera_file import load, save
 from .errors import CameraFileError
 from .fov import FieldOfView, field_of_view, max_ray_angle
@@ -13,9 +16,7 @@ from .models import MODELS, CameraModel, model_class
 from .targets import Checkerboard
 from .models import DoubleSphere, EUCM, KannalaBrandt4, Pinhole, UCM, UCMD  # noqa: F401  (generated)
 
-__version__ = "0.1.0"
-
 __all__ = [
-    "Checkerboard", "CameraFileError", "CameraModel", "DoubleSphere", "EUCM", "FieldOfView", "KannalaBrandt4", "MODELS",
+    "Checkerboard", "CameraFileError", "calibrate", "CameraModel", "DoubleSphere", "EUCM", "FieldOfView", "KannalaBrandt4", "MODELS",
     "Pinhole", "UCM", "UCMD", "eucm", "field_of_view", "load", "max_ray_angle", "model_class", "save",
 ]

@@ -23,6 +23,7 @@ from typing import Optional, Tuple
 import numpy as np
 
 from .models import CameraModel
+from .transforms import rotation_from_rotvec, skew
 
 __all__ = ["align_rotation", "pixel_grid", "projection_error", "projection_errors"]
 
@@ -44,22 +45,6 @@ def pixel_grid(camera: CameraModel, n: int) -> np.ndarray:
     return np.stack([u.ravel(), v.ravel()], axis=1)
 
 
-def _skew(X: np.ndarray) -> np.ndarray:
-    """[X]x for every row of ``X``, ``(..., 3, 3)``."""
-    z = np.zeros(X.shape[:-1])
-    x, y, w = X[..., 0], X[..., 1], X[..., 2]
-    return np.stack([np.stack([z, -w, y], -1), np.stack([w, z, -x], -1), np.stack([-y, x, z], -1)], -2)
-
-
-def _exp(w: np.ndarray) -> np.ndarray:
-    """The rotation matrix of the rotation vector ``w`` (Rodrigues)."""
-    angle = np.linalg.norm(w)
-    if angle < 1e-15:
-        return np.eye(3) + _skew(w)
-    k = _skew(w / angle)
-    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * (k @ k)
-
-
 def align_rotation(rays: np.ndarray, uv_target: np.ndarray, camera: CameraModel) -> np.ndarray:
     """The rotation R (3 x 3) that minimises the summed squared distance
     between ``camera.project(R @ ray)`` and ``uv_target`` over the rows of
@@ -71,10 +56,10 @@ def align_rotation(rays: np.ndarray, uv_target: np.ndarray, camera: CameraModel)
         uv, valid, d_uv_d_X, _ = camera.project(X, jacobians=True)
         if valid.sum() < 2:
             raise ValueError("align_rotation: fewer than 2 rays project through the camera")
-        J = (d_uv_d_X[valid] @ -_skew(X[valid])).reshape(-1, 3)  # d uv / d w, stacked (2 m, 3)
+        J = (d_uv_d_X[valid] @ -skew(X[valid])).reshape(-1, 3)  # d uv / d w, stacked (2 m, 3)
         r = (uv[valid] - uv_target[valid]).reshape(-1)
         step = np.linalg.lstsq(J, -r, rcond=None)[0]
-        R = _exp(step) @ R
+        R = rotation_from_rotvec(step) @ R
         if np.linalg.norm(step) < _STEP_TOLERANCE:
             break
     return R

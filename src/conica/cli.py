@@ -11,7 +11,7 @@ import sys
 from typing import List, Optional
 
 from .commands import COMMANDS
-from .errors import ConicaError
+from .errors import ConicaError, OutputExistsError
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -27,6 +27,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.run(args) or 0)
+    except OutputExistsError as e:
+        print(f"conica {args.command}: error: {e}; --force replaces it", file=sys.stderr)
+        return 2
     except ConicaError as e:
         print(f"conica {args.command}: error: {e}", file=sys.stderr)
         return 2

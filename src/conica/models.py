@@ -23,17 +23,9 @@ from typing import Any, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core
+from .arrays import as_batch
 
 __all__ = ["CameraModel", "MODELS", "model_class"] + [c.__name__ for c in _core.models]
-
-
-def _as_batch(a: Any, width: int, what: str) -> Tuple[np.ndarray, Tuple[int, ...]]:
-    """``a`` as a contiguous (n, width) float64 array, and its leading shape."""
-    arr = np.asarray(a, dtype=np.float64)
-    if arr.ndim == 0 or arr.shape[-1] != width:
-        raise ValueError(f"{what} must have shape (..., {width}), got {arr.shape}")
-    lead = arr.shape[:-1]
-    return np.ascontiguousarray(arr.reshape(-1, width)), lead
 
 
 class CameraModel:
@@ -112,7 +104,7 @@ class CameraModel:
         ``(...)``. With ``jacobians=True`` also ``d_uv_d_X`` ``(..., 2, 3)``
         and ``d_uv_d_params`` ``(..., 2, N)``.
         """
-        pts, lead = _as_batch(X, 3, "X")
+        pts, lead = as_batch(X, 3, "X")
         n = pts.shape[0]
         uv = np.empty((n, 2))
         valid = np.empty(n, dtype=bool)
@@ -133,7 +125,7 @@ class CameraModel:
         the pixel has no valid ray) and ``valid`` of shape ``(...)``. With
         ``jacobians=True`` also ``d_ray_d_uv`` ``(..., 3, 2)``.
         """
-        pix, lead = _as_batch(uv, 2, "uv")
+        pix, lead = as_batch(uv, 2, "uv")
         n = pix.shape[0]
         rays = np.empty((n, 3))
         valid = np.empty(n, dtype=bool)
@@ -143,12 +135,6 @@ class CameraModel:
         d = np.empty((n, 3, 2))
         self._impl.unproject_jacobians_into(pix, rays, valid, d)
         return rays.reshape(lead + (3,)), valid.reshape(lead), d.reshape(lead + (3, 2))
-
-    def save(self, path, **extra: Any) -> None:
-        """Writes the YAML camera file (see :func:`conica.save`)."""
-        from .camera_file import save
-
-        save(self, path, **extra)
 
     def __repr__(self) -> str:
         ps = ", ".join(f"{n}={v:.10g}" for n, v in zip(self.param_names, self._params))

@@ -44,7 +44,9 @@ from typing import Any, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _core
+from .arrays import as_batch
 from .atomic import write_bytes_atomic
+from .camera_file import save
 from .models import CameraModel, MODELS
 
 __all__ = ["View", "PinholeView", "CylindricalView", "EquirectView", "DEFAULT_FOV_DEG", "UndistortResult", "make_view",
@@ -104,26 +106,20 @@ class View:
     def rays(self, uv: Any) -> Tuple[np.ndarray, np.ndarray]:
         """Rays (view frame, not normalised) of view pixels ``uv`` ``(..., 2)``,
         and where they exist (``(...)``)."""
-        pix = np.asarray(uv, dtype=np.float64)
-        if pix.ndim == 0 or pix.shape[-1] != 2:
-            raise ValueError(f"uv must have shape (..., 2), got {pix.shape}")
-        flat = np.ascontiguousarray(pix.reshape(-1, 2))
+        flat, lead = as_batch(uv, 2, "uv")
         rays = np.empty((flat.shape[0], 3))
         valid = np.empty(flat.shape[0], dtype=bool)
         _core.view_rays(*self._args(), flat, rays, valid)
-        return rays.reshape(pix.shape[:-1] + (3,)), valid.reshape(pix.shape[:-1])
+        return rays.reshape(lead + (3,)), valid.reshape(lead)
 
     def project(self, rays: Any) -> Tuple[np.ndarray, np.ndarray]:
         """View pixels of directions ``rays`` ``(..., 3)`` in the view's frame;
         NaN and ``valid`` False where the view cannot show the direction."""
-        r = np.asarray(rays, dtype=np.float64)
-        if r.ndim == 0 or r.shape[-1] != 3:
-            raise ValueError(f"rays must have shape (..., 3), got {r.shape}")
-        flat = np.ascontiguousarray(r.reshape(-1, 3))
+        flat, lead = as_batch(rays, 3, "rays")
         uv = np.empty((flat.shape[0], 2))
         valid = np.empty(flat.shape[0], dtype=bool)
         _core.view_project(*self._args(), flat, uv, valid)
-        return uv.reshape(r.shape[:-1] + (2,)), valid.reshape(r.shape[:-1])
+        return uv.reshape(lead + (2,)), valid.reshape(lead)
 
     def __repr__(self) -> str:
         return (f"{type(self).__name__}(size={self.size}, fx={self.fx:.6g}, fy={self.fy:.6g}, "
@@ -395,7 +391,7 @@ def undistort_files(camera: CameraModel, images: Sequence[Union[str, os.PathLike
     if created and not result.written:
         out.rmdir()  # leave no trace of a run that did nothing
     elif result.written and camera_file is not None:
-        view.as_camera().save(camera_file, virtual_view={
+        save(view.as_camera(), camera_file, virtual_view={
             "source_model": camera.model,
             "R_source_from_virtual": view.R_source_from_virtual.tolist(),
             "yaw_deg": view.yaw_deg, "pitch_deg": view.pitch_deg, "roll_deg": view.roll_deg,

@@ -15,7 +15,7 @@ import numpy as np
 import conica
 from conica import Checkerboard
 from calib_synthetic import axis_angle
-from conica.calib.poses import quaternion_to_rotation, rotation_to_quaternion, transform
+from conica.transforms import rotation_from_quaternion, quaternion_from_rotation, transform
 
 WHITE, BLACK, BACKGROUND = 235.0, 20.0, 128.0
 
@@ -28,7 +28,7 @@ def render(camera, board: Checkerboard, pose: np.ndarray, supersample: int = 3) 
     v = (np.arange(h)[:, None] + offsets[None, :]).ravel()
     uu, vv = np.meshgrid(u, v)
     rays, ok = camera.unproject(np.stack([uu, vv], axis=-1))
-    R = quaternion_to_rotation(pose[:4])
+    R = rotation_from_quaternion(pose[:4])
     t = pose[4:]
     # Ray lambda * r hits the board plane where (R^T (lambda r - t))_z = 0.
     r_board = rays @ R  # R^T r for each ray
@@ -57,6 +57,6 @@ def small_board_image(board: Checkerboard, tilt_deg: float, distance: float = 0.
     import cv2
 
     R = axis_angle([1.0, 0.2, 0.0], np.radians(tilt_deg))
-    pose = np.concatenate([rotation_to_quaternion(R), np.array([0, 0, distance]) - R @ board.points.mean(axis=0)])
+    pose = np.concatenate([quaternion_from_rotation(R), np.array([0, 0, distance]) - R @ board.points.mean(axis=0)])
     truth, _ = SMALL_PINHOLE.project(transform(pose, board.points))
     return truth, cv2.GaussianBlur(render(SMALL_PINHOLE, board, pose, supersample=4), (0, 0), 0.6)

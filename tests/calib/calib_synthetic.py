@@ -14,7 +14,7 @@ import numpy as np
 
 from conica import Checkerboard, MODELS
 from conica.calib.observations import Frame, Observations
-from conica.calib.poses import rotation_to_quaternion, transform
+from conica.transforms import quaternion_from_rotation, transform
 
 
 def axis_angle(axis, angle: float) -> np.ndarray:
@@ -47,7 +47,7 @@ def board_poses(board: Checkerboard, view_angles_deg, rng: np.random.Generator, 
         R = axis_angle(tilt_axis, np.radians(rng.uniform(-max_tilt_deg, max_tilt_deg))) @ R
         R = R @ axis_angle(np.array([0.0, 0.0, 1.0]), np.radians(rng.uniform(-30, 30)))
         t = distance * d - R @ centre
-        poses.append(np.concatenate([rotation_to_quaternion(R), t]))
+        poses.append(np.concatenate([quaternion_from_rotation(R), t]))
     return np.array(poses)
 
 

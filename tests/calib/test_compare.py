@@ -15,7 +15,8 @@ import pytest
 import conica
 from calib_synthetic import make_observations
 from conica import Checkerboard
-from conica.calib.compare import compare_models, comparison_table, cross_validate, write_comparison
+from conica.calib.calibrate import Seeds
+from conica.calib.compare import compare_models, comparison_json, comparison_table, cross_validate
 from conica.cli import main
 from conica.calib.corners_io import write_corners_json
 
@@ -54,12 +55,12 @@ def test_cross_validation_prefers_the_true_model(rows):
 
 
 def test_too_few_frames_for_cross_validation(obs):
-    assert cross_validate(obs.subset([0, 1, 2]), "eucm")["cv_rms_px"] is None
+    assert cross_validate(Seeds(obs.subset([0, 1, 2])), "eucm")["cv_rms_px"] is None
 
 
 def test_comparison_file_and_table(rows, tmp_path):
-    write_comparison(rows, tmp_path / "comparison.json")
-    doc = json.loads((tmp_path / "comparison.json").read_text())
+    doc = json.loads(comparison_json(rows, "run-1"))
+    assert doc["run"] == "run-1"
     assert [r["model"] for r in doc["models"]] == ["ucm", "eucm"]
     table = comparison_table(rows)
     assert len(table.splitlines()) == 3 and "cv_rms_px" in table
@@ -73,3 +74,23 @@ def test_cli_compare_writes_comparison_json(obs, tmp_path, capsys):
     doc = json.loads((out / "comparison.json").read_text())
     assert [r["model"] for r in doc["models"]] == ["ucm", "eucm"]
     assert "cv_rms_px" in capsys.readouterr().out
+
+
+def test_the_eucm_seed_is_computed_once_per_set_of_frames(obs, monkeypatch):
+    """One initial approximation (the folds' seeds start from the fit of all
+    frames) and one EUCM fit per set of frames (1 + 4 folds), for any number
+    of compared models; the old pipeline ran both once per model and fold."""
+    from conica.calib import calibrate as pipeline
+
+    calls, fits = [], []
+    real_initial, real_fit = pipeline.initial_eucm, pipeline.robust_fit
+    monkeypatch.setattr(pipeline, "initial_eucm", lambda o: calls.append(len(o.frames)) or real_initial(o))
+    monkeypatch.setattr(pipeline, "robust_fit", lambda c, *a, **k: fits.append(c.model) or real_fit(c, *a, **k))
+    compare_models(obs, ["ucm", "eucm", "ds", "kb4"], folds=4)
+    assert calls == [24]
+    assert fits.count("eucm") == 5 and len(fits) == 5 * 4
+
+
+def test_fixed_applies_to_the_comparison_too(obs):
+    rows = compare_models(obs, ["eucm", "ucm"], folds=4, fixed={"eucm": ["beta"]})
+    assert rows[0]["params"]["beta"] == 1.0 and rows[0]["n_params"] == 5

@@ -16,7 +16,7 @@ from calib_render import render
 from calib_synthetic import axis_angle
 from conica import Checkerboard
 from conica.calib.orient import label_grid
-from conica.calib.poses import rotation_to_quaternion, transform
+from conica.transforms import quaternion_from_rotation, transform
 
 CAMERA = conica.Pinhole(fu=300.0, fv=300.0, u0=191.5, v0=143.5, k1=0, k2=0, p1=0, p2=0, k3=0, k4=0, k5=0, k6=0,
                         size=(384, 288))
@@ -27,7 +27,7 @@ def view(board: Checkerboard, roll_deg: float):
     the camera, turned about the optical axis by ``roll_deg``."""
     R = axis_angle(np.array([0.0, 0.0, 1.0]), np.radians(roll_deg)) @ axis_angle(np.array([1.0, 0.3, 0]), 0.3)
     centre = board.points.mean(axis=0)
-    pose = np.concatenate([rotation_to_quaternion(R), np.array([0, 0, 0.6]) - R @ centre])
+    pose = np.concatenate([quaternion_from_rotation(R), np.array([0, 0, 0.6]) - R @ centre])
     uv, valid = CAMERA.project(transform(pose, board.points))
     assert valid.all()
     return uv, render(CAMERA, board, pose, supersample=2)

@@ -18,7 +18,7 @@ from conica.calib.calibrate import calibrate
 from conica.calib.corners_io import read_corners_json
 from conica.calib import output
 from conica.calib.output import frame_table, summary
-from conica.calib.poses import transform
+from conica.transforms import transform
 from conica.camera_file import load_with_extra
 from conica.errors import ConicaError
 

@@ -9,7 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conica.calib.poses import (pose_from_rays, poses_from_rays, quaternion_to_rotation, rotation_to_quaternion,
+from conica.calib.poses import pose_from_rays, poses_from_rays
+from conica.transforms import rotation_from_quaternion, quaternion_from_rotation
                                 transform)
 
 #: Exact rays: the DLT is exact up to floating point (a 9x9 eigenproblem).
@@ -27,14 +28,14 @@ def test_quaternion_round_trip(angle):
     rng = np.random.default_rng(11)
     for _ in range(5):
         R = rodrigues(rng.normal(size=3), angle)
-        q = rotation_to_quaternion(R)
+        q = quaternion_from_rotation(R)
         assert q[0] >= 0 and np.isclose(np.linalg.norm(q), 1.0)
-        np.testing.assert_allclose(quaternion_to_rotation(q), R, atol=1e-12)
+        np.testing.assert_allclose(rotation_from_quaternion(q), R, atol=1e-12)
 
 
 def test_quaternion_of_a_quarter_turn_about_z():
     # Hamilton: a turn by theta about z is (cos(theta/2), 0, 0, sin(theta/2)).
-    q = rotation_to_quaternion(rodrigues([0, 0, 1], np.pi / 2))
+    q = quaternion_from_rotation(rodrigues([0, 0, 1], np.pi / 2))
     np.testing.assert_allclose(q, [np.sqrt(0.5), 0, 0, np.sqrt(0.5)], atol=1e-15)
 
 
@@ -53,7 +54,7 @@ def test_pose_from_exact_rays_at_any_angle(view_deg):
     X = np.column_stack([xy, np.zeros(len(xy))]) @ R.T + t
     rays = X / np.linalg.norm(X, axis=1, keepdims=True)
     pose = pose_from_rays(xy, rays)
-    np.testing.assert_allclose(quaternion_to_rotation(pose[:4]), R, atol=EXACT_TOL)
+    np.testing.assert_allclose(rotation_from_quaternion(pose[:4]), R, atol=EXACT_TOL)
     np.testing.assert_allclose(pose[4:], t, atol=EXACT_TOL)
     np.testing.assert_allclose(transform(pose, np.column_stack([xy, np.zeros(len(xy))])), X, atol=EXACT_TOL)
 

@@ -14,7 +14,7 @@ from conica.rectify import PinholeView, rectify_image, rectify_maps
 def setup(tmp_path):
     camera = conica.EUCM(fu=120.0, fv=120.0, u0=79.5, v0=59.5, alpha=0.6, beta=1.0, size=(160, 120))
     camera_file = tmp_path / "camera.yaml"
-    camera.save(camera_file)
+    conica.save(camera, camera_file)
     rng = np.random.default_rng(1)
     images = []
     for name in ("a.png", "b.jpg"):

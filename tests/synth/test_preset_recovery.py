@@ -8,6 +8,7 @@ board projected through the true camera, so the detector plays no part."""
 from __future__ import annotations
 
 import numpy as np
+from conica.transforms import transform
 import pytest
 
 from conica.calib.calibrate import calibrate_observations
@@ -26,7 +27,7 @@ def true_corners(lens, noise_px: float, seed: int):
     poses = sample_poses(cam, DEFAULT_BOARD, FRAMES, rng=seed, max_angle=lens.half_fov)
     frames = []
     for i, T in enumerate(poses):
-        X = DEFAULT_BOARD.points @ T[:3, :3].T + T[:3, 3]
+        X = transform(T, DEFAULT_BOARD.points)
         uv, valid = cam.project(X)
         assert valid.all()
         frames.append(Frame(f"frame_{i:03d}", DEFAULT_BOARD.ids, uv + rng.normal(0, noise_px, uv.shape)))

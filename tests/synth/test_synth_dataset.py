@@ -7,6 +7,7 @@ import json
 
 import cv2
 import numpy as np
+from conica.transforms import pose_rotation, transform
 import pytest
 
 import conica
@@ -43,8 +44,7 @@ def test_truth_json_has_the_documented_fields(pinhole_dataset, board):
     for frame in doc["frames"]:
         assert set(frame) == {"image", "T_cam_board", "corners_px"}
         T = np.array(frame["T_cam_board"])
-        assert T.shape == (4, 4) and np.allclose(T[3], [0, 0, 0, 1])
-        assert np.allclose(T[:3, :3] @ T[:3, :3].T, np.eye(3), atol=1e-12)
+        assert T.shape == (7,) and np.isclose(np.linalg.norm(T[:4]), 1.0, atol=1e-12)
         assert np.array(frame["corners_px"]).shape == (board.num_points, 2)
 
 
@@ -54,8 +54,8 @@ def test_corners_px_are_opencvs_projection_in_board_id_order(pinhole_dataset, bo
     K = np.array([[p["fu"], 0, p["u0"]], [0, p["fv"], p["v0"]], [0, 0, 1]])
     dist = np.array([p[n] for n in ("k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6")])
     for frame in truth.frames:
-        rvec, _ = cv2.Rodrigues(frame.T_cam_board[:3, :3])
-        expected, _ = cv2.projectPoints(board.points, rvec, frame.T_cam_board[:3, 3], K, dist)
+        rvec, _ = cv2.Rodrigues(pose_rotation(frame.T_cam_board))
+        expected, _ = cv2.projectPoints(board.points, rvec, frame.T_cam_board[4:], K, dist)
         assert np.abs(frame.corners_px - expected.reshape(-1, 2)).max() < PROJECTION_TOLERANCE_PX
 
 
@@ -63,7 +63,7 @@ def test_fisheye_corners_px_follow_eq_11(small_fisheye, board, tmp_path):
     truth = render_dataset(small_fisheye, tmp_path / "fe", frames=2, seed=1, supersample=1)
     p = truth.camera.params_dict()
     for frame in truth.frames:
-        X = board.points @ frame.T_cam_board[:3, :3].T + frame.T_cam_board[:3, 3]
+        X = transform(frame.T_cam_board, board.points)
         eta = p["alpha"] * np.sqrt(p["beta"] * (X[:, 0] ** 2 + X[:, 1] ** 2) + X[:, 2] ** 2) \
             + (1 - p["alpha"]) * X[:, 2]
         expected = np.stack([p["fu"] * X[:, 0] / eta + p["u0"], p["fv"] * X[:, 1] / eta + p["v0"]], axis=1)

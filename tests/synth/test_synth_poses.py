@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from conica.transforms import transform
 import pytest
 
 from conica.synth import PRESETS, preset, sample_poses
@@ -14,7 +15,7 @@ MAX_TILT_DEG = 50.0
 
 
 def corners_in_camera(board, T):
-    return board.points @ T[:3, :3].T + T[:3, 3]
+    return transform(T, board.points)
 
 
 def ray_angles_deg(X):
@@ -32,7 +33,7 @@ def lens_and_poses(request):
 def test_every_corner_projects_inside_the_image_and_the_circle(lens_and_poses, board):
     lens, poses = lens_and_poses
     w, h = lens.camera.size
-    assert poses.shape == (FRAMES, 4, 4)
+    assert poses.shape == (FRAMES, 7)
     for T in poses:
         X = corners_in_camera(board, T)
         uv, valid = lens.camera.project(X)
@@ -49,7 +50,7 @@ def test_the_camera_sees_the_printed_side_tilted_by_at_most_the_limit(lens_and_p
     tilts = []
     for T in poses:
         normal = T[:3, 2]  # the board's z, into the scene
-        line_of_sight = T[:3, :3] @ centre + T[:3, 3]
+        line_of_sight = transform(T, centre)
         tilts.append(math.degrees(math.acos(normal @ line_of_sight / np.linalg.norm(line_of_sight))))
     assert max(tilts) <= MAX_TILT_DEG + 1e-9
     assert max(tilts) > 0.6 * MAX_TILT_DEG  # the views really are tilted, not all frontal

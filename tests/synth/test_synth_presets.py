@@ -73,7 +73,7 @@ def test_resolve_lens_knows_every_preset(name):
 def test_a_camera_file_is_a_lens(tmp_path):
     camera = conica.UCM(fu=300, fv=300, u0=320, v0=240, xi=0.8, size=(640, 480))
     path = tmp_path / "cam.yaml"
-    camera.save(path)
+    conica.save(camera, path)
     lens = resolve_lens(str(path))
     assert lens.camera == camera and lens.half_fov is None
     assert lens.max_angle == pytest.approx(conica.max_ray_angle(camera))

@@ -7,6 +7,7 @@ import math
 
 import cv2
 import numpy as np
+from conica.transforms import transform
 import pytest
 
 import conica
@@ -41,15 +42,14 @@ def test_detected_corners_match_the_truth(name, board):
     distances = []
     for i, T in enumerate(poses):
         image = renderer.render(board, T, rng=i)
-        truth, _ = lens.camera.project(board.points @ T[:3, :3].T + T[:3, 3])
+        truth, _ = lens.camera.project(transform(T, board.points))
         distances.append(nearest_distances(detected_corners(image, board), truth))
     rms = float(np.sqrt(np.mean(np.concatenate(distances) ** 2)))
     assert rms < DETECTION_RMS_TOLERANCE_PX
 
 
 def front_parallel(x_shift: float, y_shift: float, depth: float) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, 3] = (x_shift, y_shift, depth)
+    T = np.array([1.0, 0.0, 0.0, 0.0, x_shift, y_shift, depth])
     return T
 
 
@@ -127,7 +127,7 @@ def test_noise_has_the_requested_spread(board):
 
 
 def test_a_bad_pose_is_refused(board):
-    with pytest.raises(ValueError, match="4 x 4"):
+    with pytest.raises(ValueError, match="finite pose"):
         render_board(PLAIN_PINHOLE, board, np.eye(3))
     with pytest.raises(ValueError, match="supersample"):
         Renderer(PLAIN_PINHOLE, supersample=0)

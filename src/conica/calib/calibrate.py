@@ -2,47 +2,54 @@
 
 1. Corners: detected in the images (:mod:`conica.calib.extract`, cached) or
    read from corner files (:mod:`conica.calib.corners_io`).
-2. The EUCM initial approximation with no user guess (:mod:`conica.calib.initial`).
-3. EUCM solved jointly with all poses, outliers rejected in rounds
-   (:mod:`conica.calib.robust`).
-4. For another model: its parameters fitted to the solved EUCM over the
-   angles the board covered, then solved the same way from EUCM's poses.
+2. The seed, once per set of frames (:class:`Seeds`): the EUCM initial
+   approximation with no user guess (:mod:`conica.calib.initial`), then the
+   robust EUCM fit jointly with all poses (:func:`conica.calib.fit.robust_fit`,
+   the C++ solver's outlier rounds, frame rejection, final solve and
+   covariance). The EUCM calibration is the seed itself; a cross-validation
+   fold's seed starts from the seed of all frames.
+3. Another model starts from the seed: its parameters fitted to the solved
+   EUCM over the angles the board covered, the seed's poses and inliers, and
+   is solved the same way.
+4. With ``compare``, every model of the list on the same frames, with a
+   cross-validated error (:mod:`conica.calib.compare`), sharing the seeds.
 5. Results: the camera, the standard deviations of its parameters, the
-   residual statistics (Table I), per-frame errors; written to a folder by
-   :func:`conica.calib.output.write_results` when ``out`` is given.
+   residual statistics (Table I), per-frame errors; written to a folder as
+   one transaction by :func:`conica.calib.output.write_results` when ``out``
+   is given.
 
-Everything that makes a calibration impossible (no corners, fewer than 3
-usable frames, a solve that does not converge) raises
-:class:`conica.errors.InputError` before anything is written.
+What makes a calibration impossible (no corners, fewer than 3 usable
+frames, a solve that does not converge) raises
+:class:`~conica.errors.CalibrationError`, and bad inputs
+:class:`~conica.errors.InputError`, before anything is written.
 """
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Callable, Dict, List, Optional, Sequence, Union
+from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from ..errors import InputError
-from ..models import MODELS
+from ..errors import CalibrationError, InputError
+from ..models import MODELS, model_class
 from ..targets import Checkerboard
-from .corners_io import CORNER_SUFFIXES, CornerFileError, read_corner_files
+from .corners_io import CORNER_SUFFIXES, read_corner_files
 from .extract import extract_corners, warn_to_stderr
+from .fit import STATUS_NAMES, Fit, robust_fit
 from .images import list_inputs
 from .initial import fit_model, initial_eucm, max_observed_angle
 from .observations import Observations
 from .result import CalibrationResult, FrameReport
-from .robust import MIN_FRAME_CORNERS, RobustFit, frame_residuals, robust_solve
 
-__all__ = ["calibrate", "calibrate_observations", "load_observations", "DEFAULT_FIXED"]
+__all__ = ["calibrate", "calibrate_observations", "load_observations", "fixed_parameters", "model_fit", "Seeds",
+           "MIN_FRAMES"]
 
-#: Parameters held fixed unless the caller says otherwise: the pinhole's
-#: rational terms k4..k6, as OpenCV's calibrateCamera without
-#: CALIB_RATIONAL_MODEL (over a normal lens they are not observable).
-DEFAULT_FIXED: Dict[str, tuple] = {"pinhole": ("k4", "k5", "k6")}
 MIN_FRAMES = 3
 PathLike = Union[str, os.PathLike]
+#: Parameters held fixed: a list for the calibrated model, or a mapping of model name to list.
+Fixed = Union[None, Sequence[str], Mapping[str, Sequence[str]]]
 
 
 def load_observations(inputs: Sequence[PathLike], board: Optional[Checkerboard] = None, *,
@@ -60,122 +67,151 @@ def load_observations(inputs: Sequence[PathLike], board: Optional[Checkerboard] 
     if corner_files:
         if len(corner_files) != len(files):
             raise InputError("give either images or corner files, not both "
-                               f"({corner_files[0]} is a corner file, {next(f for f in files if f not in corner_files)} is not)")
-        try:
-            obs = read_corner_files(corner_files, dsc=dsc)
-        except CornerFileError as e:
-            raise InputError(str(e)) from None
+                             f"({corner_files[0]} is a corner file, {next(f for f in files if f not in corner_files)} is not)")
+        obs = read_corner_files(corner_files, dsc=dsc)
         if board is not None and board != obs.board:
             log(f"the corner files' board {obs.board.cols}x{obs.board.rows} ({obs.board.square} m) "
                 "is used, not the one given")
         return obs
     if board is None:
-        raise InputError("images need a board: give --cols, --rows and --square")
+        raise InputError(f"{files[0]} is an image: images need the board's columns, rows and square size")
     return extract_corners(files, board, jobs=jobs, quiet=quiet, use_cache=use_cache, log=log)
 
 
-def _fixed_for(model: str, fixed: Optional[Sequence[str]]) -> tuple:
-    names = tuple(DEFAULT_FIXED.get(model, ())) if fixed is None else tuple(fixed)
-    unknown = [n for n in names if n not in MODELS[model].param_names]
+def fixed_parameters(model: str, fixed: Fixed = None, calibrated: Optional[str] = None) -> Tuple[str, ...]:
+    """The parameters ``model`` holds fixed: from ``fixed`` (a mapping by
+    model, or a list for the ``calibrated`` model), else the model's default
+    (its header's kDefaultFixed)."""
+    cls = model_class(model)
+    if isinstance(fixed, Mapping):
+        names = fixed.get(model)
+    elif fixed is not None and model == calibrated:
+        names = fixed
+    else:
+        names = None
+    names = tuple(cls.default_fixed) if names is None else tuple(names)
+    unknown = [n for n in names if n not in cls.param_names]
     if unknown:
-        raise InputError(f"cannot fix {', '.join(unknown)}: not parameters of {model} "
-                           f"({' '.join(MODELS[model].param_names)})")
+        raise InputError(f"cannot fix {', '.join(unknown)}: not parameters of {model} ({' '.join(cls.param_names)})")
     return names
 
 
-def _fit(model: str, obs: Observations, fixed: tuple, threads: int) -> RobustFit:
-    """The fit of ``model`` on ``obs`` (steps 2-4 of the module text)."""
-    init = initial_eucm(obs)
-    eucm = robust_solve(init.camera, init.poses, obs, fixed=fixed if model == "eucm" else (), threads=threads)
-    if model == "eucm":
-        return eucm
-    angle = max_observed_angle(eucm.solution.camera, obs) or np.pi / 2
-    start = fit_model(model, eucm.solution.camera, angle, fixed=fixed)
-    poses = eucm.poses
-    inliers = []
-    for k, frame in enumerate(obs.frames):
-        ok = eucm.inliers[k] & eucm.frames_used[k]
-        if eucm.frames_used[k]:
-            ok = ok & np.isfinite(frame_residuals(start, poses[k], frame, obs.board.points)).all(axis=1)
-        inliers.append(ok)
-    poses = np.where(np.array([m.sum() >= MIN_FRAME_CORNERS for m in inliers])[:, None], poses, np.nan)
-    fit = robust_solve(start, poses, obs, fixed=fixed, inliers=inliers, threads=threads)
-    fit.rejected_frames = {**eucm.rejected_frames, **fit.rejected_frames}
+class Seeds:
+    """The robust EUCM fit of each set of frames of ``obs``, computed once
+    and shared by every model and cross-validation fold that solves on it."""
+
+    def __init__(self, obs: Observations, fixed_eucm: Sequence[str] = (), threads: int = 2) -> None:
+        self.obs, self.fixed_eucm, self.threads = obs, tuple(fixed_eucm), threads
+        self._subsets: Dict[Tuple[int, ...], Observations] = {tuple(range(len(obs.frames))): obs}
+        self._fits: Dict[Tuple[int, ...], Fit] = {}
+
+    def subset(self, frames: Sequence[int]) -> Observations:
+        """The observations of the frames at ``frames`` (indices into obs.frames)."""
+        key = tuple(int(k) for k in frames)
+        if key not in self._subsets:
+            self._subsets[key] = self.obs.subset(key)
+        return self._subsets[key]
+
+    def get(self, frames: Sequence[int]) -> Fit:
+        """The EUCM fit of the frames at ``frames``: for all of them from the
+        initial approximation, for a subset (a cross-validation fold's
+        training frames) from the fit of all, its camera and those frames'
+        poses (the same optimum, reached in fewer iterations)."""
+        key = tuple(int(k) for k in frames)
+        if key not in self._fits:
+            sub = self.subset(key)
+            everything = tuple(range(len(self.obs.frames)))
+            if key == everything:
+                init = initial_eucm(sub)
+                camera, poses = init.camera, init.poses
+            else:
+                full = self.get(everything)
+                camera, poses = full.camera, full.poses[list(key)]
+            self._fits[key] = robust_fit(camera, poses, sub, fixed=self.fixed_eucm, threads=self.threads)
+        return self._fits[key]
+
+
+def model_fit(model: str, seeds: Seeds, frames: Sequence[int], fixed: Tuple[str, ...]) -> Fit:
+    """The converged fit of ``model`` on the frames at ``frames`` from their
+    EUCM seed (steps 2-3 of the module text); raises CalibrationError."""
+    sub = seeds.subset(frames)
+    try:
+        seed = seeds.get(frames)
+        if model == "eucm":
+            fit = seed
+        else:
+            angle = max_observed_angle(seed.camera, sub) or np.pi / 2
+            start = fit_model(model, seed.camera, angle, fixed=fixed)
+            fit = robust_fit(start, seed.poses, sub, fixed=fixed, inliers=seed.status == 0, threads=seeds.threads)
+            fit.frame_rejected = [own or eucm for own, eucm in zip(fit.frame_rejected, seed.frame_rejected)]
+    except ValueError as e:  # CalibrationError, or the solver's or a model's refusal of the data
+        raise CalibrationError(f"the {model} calibration failed: {e}") from None
+    if not fit.converged:
+        raise CalibrationError(f"the {model} solve did not converge after {fit.iterations} iterations "
+                               f"({fit.message}); no camera written")
     return fit
 
 
-def calibrate_observations(obs: Observations, model: str = "eucm", *, fixed: Optional[Sequence[str]] = None,
-                           threads: int = 2) -> CalibrationResult:
-    """Calibrates ``model`` from corner observations (steps 2-5 of the module text)."""
-    if model not in MODELS:
-        raise InputError(f"unknown camera model '{model}' (known: {', '.join(MODELS)})")
-    fixed_names = _fixed_for(model, fixed)
+def calibrate_observations(obs: Observations, model: str = "eucm", *, fixed: Fixed = None, threads: int = 2,
+                           seeds: Optional[Seeds] = None) -> CalibrationResult:
+    """Calibrates ``model`` from corner observations (steps 2-3 of the
+    module text). ``seeds`` shares the EUCM fits with other calls on the same ``obs``."""
+    model_class(model)
+    fixed_names = fixed_parameters(model, fixed, model)
     frames_total = len(obs.frames) + len(obs.no_board)
     if len(obs.frames) < MIN_FRAMES:
-        raise InputError(f"only {len(obs.frames)} of {frames_total} frames have corners; "
-                           f"a calibration needs at least {MIN_FRAMES}"
-                           + (f" (no board found in: {', '.join(obs.no_board)})" if obs.no_board else ""))
-    try:
-        fit = _fit(model, obs, fixed_names, threads)
-    except ValueError as e:  # the solver's or a model's refusal of the data
-        raise InputError(f"the {model} calibration failed: {e}") from None
-    sol = fit.solution
-    if not sol.converged:
-        raise InputError(f"the {model} solve did not converge after {sol.iterations} iterations "
-                           f"({sol.message}); no camera written")
+        raise CalibrationError(f"only {len(obs.frames)} of {frames_total} frames have corners; "
+                               f"a calibration needs at least {MIN_FRAMES}"
+                               + (f" (no board found in: {', '.join(obs.no_board)})" if obs.no_board else ""))
+    fixed_eucm = fixed_parameters("eucm", fixed, model)
+    if seeds is None or seeds.obs is not obs or seeds.fixed_eucm != fixed_eucm:
+        seeds = Seeds(obs, fixed_eucm, threads)
+    fit = model_fit(model, seeds, range(len(obs.frames)), fixed_names)
     return _result(obs, model, fit, fixed_names, frames_total)
 
 
-def _result(obs: Observations, model: str, fit: RobustFit, fixed: tuple, frames_total: int) -> CalibrationResult:
-    sol = fit.solution
+def _result(obs: Observations, model: str, fit: Fit, fixed: Tuple[str, ...], frames_total: int) -> CalibrationResult:
     names = MODELS[model].param_names
-    if sol.covariance is not None:
-        stddev = {n: float(np.sqrt(max(sol.covariance[i, i], 0.0))) for i, n in enumerate(names)}
-    else:
-        stddev = {}
+    stddev = ({n: float(np.sqrt(max(fit.covariance[i, i], 0.0))) for i, n in enumerate(names)}
+              if fit.covariance is not None else {})
+    frame_index, point_index, uv = obs.flat()
+    status = np.asarray(STATUS_NAMES, dtype=object)[fit.status]
+    inlier = fit.status == 0
+    used = fit.frames_used
+    sq = np.sum(fit.residuals ** 2, axis=1)
     frames: List[FrameReport] = []
-    rows: List[tuple] = []
-    used_res = []
-    outlier_corners = 0
     for k, frame in enumerate(obs.frames):
-        res, inl = fit.residuals[k], fit.inliers[k]
-        if fit.frames_used[k]:
-            used_res.append(res[inl])
-            outlier_corners += int((~inl).sum())
-            rms = float(np.sqrt(np.mean(np.sum(res[inl] ** 2, axis=1))))
-            frames.append(FrameReport(frame.name, frame.ids.size, int(inl.sum()), rms, "used"))
+        mine = frame_index == k
+        if used[k]:
+            n_in = int((mine & inlier).sum())
+            frames.append(FrameReport(frame.name, frame.ids.size, n_in, float(np.sqrt(np.mean(sq[mine & inlier]))), "used"))
         else:
-            why = fit.rejected_frames.get(frame.name, "no initial pose could be fitted to its corners")
+            why = fit.frame_rejected[k] or "no initial pose could be fitted to its corners"
             frames.append(FrameReport(frame.name, frame.ids.size, 0, float("nan"), why))
-        for j in range(frame.ids.size):
-            if not fit.frames_used[k]:
-                status = "frame-rejected"
-            elif inl[j]:
-                status = "inlier"
-            else:
-                status = "outlier" if np.isfinite(res[j]).all() else "invalid"
-            rows.append((frame.name, int(frame.ids[j]), float(frame.corners_px[j, 0]), float(frame.corners_px[j, 1]),
-                         float(res[j, 0]), float(res[j, 1]), status))
-    r = np.concatenate(used_res)
+    names_of = [f.name for f in obs.frames]
+    rows = [(names_of[frame_index[m]], int(point_index[m]), float(uv[m, 0]), float(uv[m, 1]),
+             float(fit.residuals[m, 0]), float(fit.residuals[m, 1]), status[m]) for m in range(uv.shape[0])]
+    r = fit.residuals[inlier]
     rejected = {f.name: f.status for f in frames if f.status != "used"}
     return CalibrationResult(
-        camera=sol.camera, stddev=stddev,
+        camera=fit.camera, stddev=stddev,
         rms_px=float(np.sqrt(np.mean(np.sum(r ** 2, axis=1)))),
         sigma_px=(float(np.std(r[:, 0])), float(np.std(r[:, 1]))),
-        frames=frames, frames_used=int(fit.frames_used.sum()), frames_total=frames_total,
+        frames=frames, frames_used=int(used.sum()), frames_total=frames_total,
         corners_used=int(r.shape[0]),
-        outliers={"corners": outlier_corners, "frames": len(rejected), "threshold_px": float(fit.threshold_px),
-                  "rejected_frames": rejected},
-        solve_s=float(fit.solve_s), board=obs.board,
-        poses={obs.frames[k].name: fit.poses[k] for k in range(len(obs.frames)) if fit.frames_used[k]},
-        residuals=rows, skipped=dict(obs.skipped), fixed=fixed, iterations=sol.iterations, message=sol.message,
-        covariance=sol.covariance)
+        outliers={"corners": int((used[frame_index] & ~inlier).sum()), "frames": len(rejected),
+                  "threshold_px": fit.threshold_px, "rejected_frames": rejected},
+        solve_s=fit.solve_s, board=obs.board,
+        poses={obs.frames[k].name: fit.poses[k] for k in range(len(obs.frames)) if used[k]},
+        residuals=rows, skipped=dict(obs.skipped), fixed=fixed, iterations=fit.iterations, message=fit.message,
+        covariance=fit.covariance, covariance_message=fit.covariance_message)
 
 
 def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[Checkerboard] = None,
               model: str = "eucm", out: Optional[PathLike] = None, force: bool = False, *,
-              fixed: Optional[Sequence[str]] = None, dsc: Optional[PathLike] = None, jobs: Optional[int] = None,
-              quiet: bool = False, use_cache: bool = True,
+              compare: Sequence[str] = (), folds: Optional[int] = None, fixed: Fixed = None,
+              dsc: Optional[PathLike] = None, jobs: Optional[int] = None, quiet: bool = False,
+              use_cache: bool = True, threads: int = 2,
               log: Callable[[str], None] = warn_to_stderr) -> CalibrationResult:
     """Calibrates ``model`` from images, folders of images or corner files.
 
@@ -184,21 +220,36 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
     inputs : paths, or :class:`~conica.calib.observations.Observations`
     board : the checkerboard in the images (not needed for corner files)
     model : a registered model name (``conica.MODELS``)
-    out : folder for camera.yaml, residuals.csv and corners.json; an
-        existing camera.yaml there is kept unless ``force``
-    fixed : parameter names held at their initial value (default: DEFAULT_FIXED)
+    out : folder for camera.yaml, residuals.csv, corners.json (and
+        comparison.json), written together as one transaction; an existing
+        result folder is replaced only with ``force``
+    compare : models to fit on the same corners as well, side by side with a
+        cross-validated error (``result.comparison``, one row per model)
+    folds : cross-validation folds for ``compare`` (default 5)
+    fixed : parameter names held at their initial value, for ``model``, or a
+        mapping of model name to names for any model (default: each model's
+        default_fixed); applied to the comparison too
     dsc : the BabelCalib target file for ``.orpc`` inputs (default: found beside them)
     jobs, quiet, use_cache : detection threads, no progress bar, detection cache
+    threads : solver threads
     """
-    if out is not None and (Path(out) / "camera.yaml").exists() and not force:
-        raise InputError(f"{Path(out) / 'camera.yaml'} exists; use --force to overwrite it")
-    if model not in MODELS:
-        raise InputError(f"unknown camera model '{model}' (known: {', '.join(MODELS)})")
+    from .compare import DEFAULT_FOLDS, compare_models
+    from .output import check_output, write_results
+
+    for name in [model, *compare]:
+        model_class(name)
+    for name in {model, *compare}:
+        fixed_parameters(name, fixed, model)
+    if out is not None:
+        check_output(out, force, inputs=[] if isinstance(inputs, Observations) else inputs)
     obs = inputs if isinstance(inputs, Observations) else load_observations(
         inputs, board, dsc=dsc, jobs=jobs, quiet=quiet, use_cache=use_cache, log=log)
-    result = calibrate_observations(obs, model, fixed=fixed)
+    fixed_eucm = fixed_parameters("eucm", fixed, model)
+    seeds = Seeds(obs, fixed_eucm, threads)
+    result = calibrate_observations(obs, model, fixed=fixed, threads=threads, seeds=seeds)
+    if compare:
+        result.comparison = compare_models(obs, compare, folds=DEFAULT_FOLDS if folds is None else folds,
+                                           fixed=fixed, calibrated=model, threads=threads, seeds=seeds)
     if out is not None:
-        from .output import write_results
-
-        write_results(result, obs, out, force=force)
+        write_results(result, obs, out, force=force, inputs=[] if isinstance(inputs, Observations) else inputs)
     return result

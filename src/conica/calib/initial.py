@@ -38,7 +38,8 @@ import numpy as np
 
 from ..models import MODELS, CameraModel
 from .observations import Observations
-from .poses import rotation_to_quaternion, rotations_from_rays
+from ..transforms import quaternion_from_rotation
+from .poses import rotations_from_rays
 
 __all__ = ["InitialEstimate", "initial_eucm", "frame_poses", "fit_model", "max_observed_angle", "NEUTRAL_SHAPE"]
 
@@ -95,7 +96,7 @@ def frame_poses(camera: CameraModel, obs: Observations) -> Tuple[np.ndarray, np.
     R, t, rms = _frame_fits(camera, obs)
     poses = np.full((len(obs.frames), 7), np.nan)
     for k in np.where(np.isfinite(rms))[0]:
-        poses[k] = np.concatenate([rotation_to_quaternion(R[k]), t[k]])
+        poses[k] = np.concatenate([quaternion_from_rotation(R[k]), t[k]])
     return poses, rms
 
 

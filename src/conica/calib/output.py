@@ -1,17 +1,21 @@
 """Writing a calibration to a folder, and its console tables.
 
 ``DIR/camera.yaml``: the camera file (docs/conventions.md) with ``stddev``
-(parameter -> standard deviation) and a ``calibration`` block (residual
-statistics, frames and corners used, outliers, solve time, board, tool,
-date). ``DIR/residuals.csv``: one line per corner, ``image, id, u, v, du, dv,
-status`` with du, dv = projected - observed in pixels and status one of
-inlier, outlier, invalid (does not project), frame-rejected.
-``DIR/corners.json``: the corners (conica's corner file), so the same data
-can be solved again with another model without detection.
+(parameter -> standard deviation; absent, with the reason in
+``calibration.covariance``, where the covariance could not be computed) and a
+``calibration`` block (residual statistics, frames and corners used,
+outliers, solve time, board, tool, date, run). ``DIR/residuals.csv``: one
+line per corner, ``image, id, u, v, du, dv, status`` with du, dv = projected
+- observed in pixels and status one of inlier, outlier, invalid (does not
+project), frame-rejected. ``DIR/corners.json``: the corners (conica's corner
+file), so the same data can be solved again with another model without
+detection. ``DIR/comparison.json`` with a comparison.
 
-The files are written into a temporary folder inside DIR, then renamed
-into place, camera.yaml last: a failed write changes nothing, and when
-camera.yaml is there the others are complete.
+The folder is one transaction (:func:`conica.atomic.replaced_folder`): every
+file is written into a new folder beside DIR, which then takes DIR's place
+(an existing result folder is swapped out whole and removed), under a lock
+on DIR's parent so that two runs cannot interleave. A failure changes nothing. A folder holding
+anything conica did not write, or holding one of the inputs, is never replaced.
 """
 
 from __future__ import annotations
@@ -20,25 +24,55 @@ import csv
 import datetime
 import io
 import os
-import shutil
-import tempfile
+import uuid
 from pathlib import Path
-from typing import Union
+from typing import Sequence, Union
 
 from .. import __version__
-from ..atomic import write_text_atomic
+from ..atomic import replaced_folder, write_text_atomic
 from ..camera_file import save
-from ..errors import OutputError, OutputExistsError
+from ..errors import ConicaError, OutputError, OutputExistsError
+from .compare import comparison_json
 from .corners_io import write_corners_json
 from .observations import Observations
 from .result import CalibrationResult
 
-__all__ = ["write_results", "calibration_block", "frame_table", "summary"]
+__all__ = ["RESULT_FILES", "check_output", "write_results", "calibration_block", "frame_table", "summary"]
+
+#: Every file a calibration writes into its folder.
+RESULT_FILES = ("camera.yaml", "residuals.csv", "corners.json", "comparison.json")
+PathLike = Union[str, os.PathLike]
 
 
-def calibration_block(result: CalibrationResult) -> dict:
-    """The ``calibration`` block of camera.yaml, plain YAML types only."""
-    return {
+def check_output(out: PathLike, force: bool, inputs: Sequence[PathLike] = ()) -> None:
+    """Raises OutputExistsError or OutputError where writing the results to
+    ``out`` would replace a result without ``force``, or lose anything else:
+    a file that is not a folder, a folder holding what conica did not write,
+    or one holding one of ``inputs``."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"{out} exists and is not a folder")
+    resolved = out.resolve()
+    for given in inputs:
+        p = Path(given).resolve()
+        if p == resolved or resolved in p.parents:
+            raise OutputError(f"{given} is an input inside the output folder {out}, which is replaced whole; "
+                              "choose another output folder")
+    if not out.is_dir():
+        return
+    entries = sorted(e.name for e in out.iterdir())
+    foreign = [e for e in entries if e not in RESULT_FILES]
+    if foreign:
+        raise OutputError(f"{out} holds {foreign[0]}, which is not a calibration result; "
+                          "choose an empty or new output folder")
+    if entries and not force:
+        raise OutputExistsError(f"{out} holds a calibration already ({', '.join(entries)})")
+
+
+def calibration_block(result: CalibrationResult, run: str) -> dict:
+    """The ``calibration`` block of camera.yaml, plain YAML types only;
+    ``run`` identifies the run that wrote the folder."""
+    block = {
         "rms_px": round(result.rms_px, 6),
         "sigma_px": [round(result.sigma_px[0], 6), round(result.sigma_px[1], 6)],
         "frames_used": result.frames_used,
@@ -52,7 +86,11 @@ def calibration_block(result: CalibrationResult) -> dict:
         "board": result.board.to_dict(),
         "tool": f"conica {__version__}",
         "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "run": run,
     }
+    if not result.stddev:
+        block["covariance"] = result.covariance_message or "not computed"
+    return block
 
 
 def _residuals_csv(result: CalibrationResult) -> str:
@@ -64,33 +102,24 @@ def _residuals_csv(result: CalibrationResult) -> str:
     return buf.getvalue()
 
 
-def write_results(result: CalibrationResult, obs: Observations, out: Union[str, os.PathLike],
-                  force: bool = False) -> None:
-    """Writes camera.yaml, residuals.csv and corners.json into ``out`` (created if needed).
-
-    All three are written into a temporary folder inside ``out`` first and
-    then renamed into place, camera.yaml last: a failure while writing
-    leaves the folder as it was."""
-    out = Path(out)
-    camera_path = out / "camera.yaml"
-    if camera_path.exists() and not force:
-        raise OutputExistsError(f"{camera_path} exists; use --force to overwrite it")
+def write_results(result: CalibrationResult, obs: Observations, out: PathLike, force: bool = False,
+                  inputs: Sequence[PathLike] = ()) -> None:
+    """Writes camera.yaml, residuals.csv, corners.json (and comparison.json
+    with a comparison) as the folder ``out``, one transaction
+    (:func:`conica.atomic.replaced_folder`, after :func:`check_output`)."""
+    run = uuid.uuid4().hex
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=".conica-calibrate-", dir=out))
+        with replaced_folder(out, lambda o: check_output(o, force, inputs)) as staging:
+            write_text_atomic(staging / "residuals.csv", _residuals_csv(result))
+            write_corners_json(obs, staging / "corners.json")
+            if result.comparison is not None:
+                write_text_atomic(staging / "comparison.json", comparison_json(result.comparison, run))
+            save(result.camera, staging / "camera.yaml", **({"stddev": dict(result.stddev)} if result.stddev else {}),
+                 calibration=calibration_block(result, run))
+    except ConicaError:
+        raise
     except OSError as e:
         raise OutputError(f"{out}: cannot write the results ({e.strerror})") from None
-    try:
-        write_text_atomic(staging / "residuals.csv", _residuals_csv(result))
-        write_corners_json(obs, staging / "corners.json")
-        save(result.camera, staging / "camera.yaml", stddev={k: float(v) for k, v in result.stddev.items()},
-             calibration=calibration_block(result))
-        for name in ("residuals.csv", "corners.json", "camera.yaml"):
-            os.replace(staging / name, out / name)
-    except OSError as e:
-        raise OutputError(f"{out}: cannot write the results ({e.strerror})") from None
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
 
 
 def frame_table(result: CalibrationResult) -> str:
@@ -111,6 +140,8 @@ def summary(result: CalibrationResult) -> str:
         sd = result.stddev.get(name)
         tag = " (fixed)" if name in result.fixed else (f" +- {sd:.3g}" if sd is not None else "")
         lines.append(f"  {name:<6} {value:14.6f}{tag}")
+    if not result.stddev:
+        lines.append(f"  no standard deviations: {result.covariance_message or 'not computed'}")
     lines.append(f"rms {result.rms_px:.4f} px, sigma_x {result.sigma_px[0]:.4f} px, sigma_y {result.sigma_px[1]:.4f} px")
     lines.append(f"frames {result.frames_used} of {result.frames_total}, corners {result.corners_used}, "
                  f"outliers: {result.outliers['corners']} corners, {result.outliers['frames']} frames "

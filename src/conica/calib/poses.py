@@ -1,7 +1,7 @@
 """Board poses: quaternion conversions and a pose from bearing vectors.
 
-A pose is ``T_cam_board`` (docs/conventions.md), stored for the solver as
-``qw qx qy qz tx ty tz`` (Hamilton, w first).
+A pose is ``T_cam_board`` (docs/conventions.md) in the layout of
+:mod:`conica.transforms`, ``qw qx qy qz tx ty tz``.
 
 :func:`pose_from_rays` is the plane-to-sphere homography: for board points
 p = (x, y, 1) on the plane z = 0 and the unit rays b of their pixels,
@@ -18,50 +18,12 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-__all__ = ["rotation_to_quaternion", "quaternion_to_rotation", "pose_from_rays", "poses_from_rays", "rotations_from_rays", "transform"]
+from ..transforms import quaternion_from_rotation
+
+__all__ = ["pose_from_rays", "poses_from_rays", "rotations_from_rays", "MIN_CORNERS_FOR_POSE"]
 
 #: The fewest corners that give a homography (4) with one to spare.
 MIN_CORNERS_FOR_POSE = 5
-
-
-def quaternion_to_rotation(q: np.ndarray) -> np.ndarray:
-    """``(..., 4)`` unit quaternions (w x y z) -> ``(..., 3, 3)`` rotations."""
-    q = np.asarray(q, dtype=np.float64)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, z = np.moveaxis(q, -1, 0)
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-    ], -2)
-
-
-def rotation_to_quaternion(R: np.ndarray) -> np.ndarray:
-    """A rotation matrix -> unit quaternion (w x y z) with w >= 0, from the
-    largest of the four diagonal combinations for accuracy."""
-    R = np.asarray(R, dtype=np.float64)
-    tr = np.trace(R)
-    cands = np.array([tr, R[0, 0], R[1, 1], R[2, 2]])
-    k = int(np.argmax(cands))
-    if k == 0:
-        s = 2.0 * np.sqrt(1.0 + tr)
-        q = np.array([0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s])
-    elif k == 1:
-        s = 2.0 * np.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
-        q = np.array([(R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s])
-    elif k == 2:
-        s = 2.0 * np.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
-        q = np.array([(R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s])
-    else:
-        s = 2.0 * np.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
-        q = np.array([(R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s])
-    q /= np.linalg.norm(q)
-    return q if q[0] >= 0 else -q
-
-
-def transform(pose: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """Board points ``(K, 3)`` into the camera frame by ``pose`` (qw..tz)."""
-    return points @ quaternion_to_rotation(pose[:4]).T + pose[4:]
 
 
 def _rotation_from_columns(r1: np.ndarray, r2: np.ndarray) -> np.ndarray:
@@ -126,7 +88,7 @@ def poses_from_rays(board_xy: np.ndarray, rays: np.ndarray, frame_index: np.ndar
     R, t, good = rotations_from_rays(board_xy, rays, np.asarray(frame_index), num_frames)
     poses = np.full((num_frames, 7), np.nan)
     for k in np.where(good)[0]:
-        poses[k] = np.concatenate([rotation_to_quaternion(R[k]), t[k]])
+        poses[k] = np.concatenate([quaternion_from_rotation(R[k]), t[k]])
     return poses
 
 

@@ -38,16 +38,19 @@ class CalibrationResult:
     frames_used: int
     frames_total: int  #: images (or corner-file frames) given, with or without a board
     corners_used: int
-    outliers: Dict[str, object]  #: {"corners": n, "frames": n, "threshold_px": x, "reasons": {...}}
+    outliers: Dict[str, object]  #: {"corners": n, "frames": n, "threshold_px": x, "rejected_frames": {...}}
     #: Ceres time of this model's outlier rounds and last solve; the initial
     #: approximation (and, for other models, the EUCM solve they start from) is not included
     solve_s: float
     board: Checkerboard
-    poses: Dict[str, np.ndarray]  #: frame name -> T_cam_board (qw qx qy qz tx ty tz)
+    poses: Dict[str, np.ndarray]  #: frame name -> T_cam_board (qw qx qy qz tx ty tz, conica.transforms)
     #: per corner: (frame name, id, u, v, du, dv, status) with du, dv = projected - observed
     residuals: List[tuple]
     skipped: Dict[str, str] = field(default_factory=dict)  #: inputs not used at all, and why
     fixed: Tuple[str, ...] = ()
     iterations: int = 0
     message: str = ""
-    covariance: Optional[np.ndarray] = None
+    covariance: Optional[np.ndarray] = None  #: (N, N) of the parameters, or None (see covariance_message)
+    covariance_message: str = ""  #: "ok", or why there is no covariance (and so no stddev)
+    #: with ``compare``: one row per model (conica.calib.compare.compare_models)
+    comparison: Optional[List[Dict[str, object]]] = None

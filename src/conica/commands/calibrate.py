@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..calib.calibrate import calibrate, load_observations
-from ..calib.compare import DEFAULT_FOLDS, compare_models, comparison_table, write_comparison
+from ..calib.calibrate import calibrate
+from ..calib.compare import DEFAULT_FOLDS, comparison_table
 from ..calib.output import frame_table, summary
-from ..errors import InputError
+from ..errors import InputError, TargetError
 from ..models import MODELS
 from ..targets import Checkerboard
 
@@ -22,7 +22,7 @@ def _board(args: argparse.Namespace):
     try:
         return Checkerboard(args.cols, args.rows, args.square)
     except ValueError as e:
-        raise InputError(str(e)) from None
+        raise TargetError(str(e)) from None
 
 
 def _names(text: str, what: str) -> list:
@@ -33,27 +33,20 @@ def _names(text: str, what: str) -> list:
 
 
 def run(args: argparse.Namespace) -> int:
-    out = Path(args.out)
-    if (out / "camera.yaml").exists() and not args.force:
-        raise InputError(f"{out / 'camera.yaml'} exists; use --force to overwrite it")
     compare = _names(args.compare, "--compare") if args.compare else []
-    for name in [args.model] + compare:
-        if name not in MODELS:
-            raise InputError(f"unknown camera model '{name}' (known: {', '.join(MODELS)})")
     fixed = None if args.fix is None else ([] if args.fix == "none" else _names(args.fix, "--fix"))
-    obs = load_observations(args.inputs, _board(args), dsc=args.dsc, jobs=args.jobs, quiet=args.quiet,
-                            use_cache=not args.no_cache)
-    result = calibrate(obs, model=args.model, out=out, force=args.force, fixed=fixed)
+    result = calibrate(args.inputs, _board(args), model=args.model, out=args.out, force=args.force,
+                       compare=compare, folds=args.folds, fixed=fixed, dsc=args.dsc, jobs=args.jobs,
+                       quiet=args.quiet, use_cache=not args.no_cache)
+    out = Path(args.out)
     print(frame_table(result))
     print()
     print(summary(result))
-    print(f"wrote {out / 'camera.yaml'}, {out / 'residuals.csv'}, {out / 'corners.json'}")
-    if compare:
-        rows = compare_models(obs, compare, folds=args.folds)
-        write_comparison(rows, out / "comparison.json")
+    if result.comparison is not None:
         print()
-        print(comparison_table(rows))
-        print(f"wrote {out / 'comparison.json'}")
+        print(comparison_table(result.comparison))
+    written = ["camera.yaml", "residuals.csv", "corners.json"] + (["comparison.json"] if compare else [])
+    print(f"wrote {out}/: {', '.join(written)}")
     return 0
 
 
@@ -63,7 +56,9 @@ def register(sub) -> None:
         description="Detect the checkerboard's inner corners in every image (in parallel, cached by image "
                     "content), find an initial camera with no guess from you, solve the intrinsics and all "
                     "board poses jointly with outlier rejection, and write DIR/camera.yaml (with the "
-                    "standard deviations and a calibration block), DIR/residuals.csv and DIR/corners.json. "
+                    "standard deviations and a calibration block), DIR/residuals.csv and DIR/corners.json "
+                    "(and DIR/comparison.json with --compare) as one transaction: DIR is written whole or "
+                    "not at all, so it may hold nothing but an earlier calibration. "
                     "Instead of images, give corner files: conica's .json (see docs/calibration.md) or "
                     "BabelCalib's .orpc (with the target's .dsc beside them or named by --dsc).")
     p.add_argument("inputs", nargs="+", metavar="IMAGES_OR_DIRS",
@@ -74,7 +69,7 @@ def register(sub) -> None:
     p.add_argument("--square", type=float, help="side of a square, metres")
     p.add_argument("--model", default="eucm", help=f"camera model: {', '.join(MODELS)} (default: %(default)s)")
     p.add_argument("--out", required=True, metavar="DIR", help="folder for the results (created if needed)")
-    p.add_argument("--force", action="store_true", help="overwrite an existing DIR/camera.yaml")
+    p.add_argument("--force", action="store_true", help="replace DIR when it holds an earlier calibration")
     p.add_argument("--compare", metavar="M1,M2,...",
                    help="also fit these models on the same corners and write DIR/comparison.json "
                         "(sigma, RMS, solve time and a cross-validated RMS per model)")

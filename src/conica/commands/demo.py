@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import InputError
-from ..synth.demo import DEMO_LENS, run_demo
+from ..demo import DEMO_LENS, run_demo
 from .synth import stderr_progress
 
 

@@ -7,13 +7,15 @@ from typing import Any, Tuple
 
 import numpy as np
 
+from ..arrays import as_batch
+
 
 def unit_rays(rays: Any, name: str) -> np.ndarray:
     """``rays`` as a float64 ``(n, 3)`` array of unit vectors; rejects other
     shapes, non-finite values and zero vectors (a ray has a direction)."""
-    r = np.asarray(rays, dtype=np.float64)
-    if r.ndim != 2 or r.shape[1] != 3:
-        raise ValueError(f"{name} must have shape (n, 3), got {r.shape}")
+    r, lead = as_batch(rays, 3, name)
+    if len(lead) != 1:
+        raise ValueError(f"{name} must have shape (n, 3), got {np.shape(rays)}")
     bad = ~np.isfinite(r).all(axis=1)
     if bad.any():
         raise ValueError(f"{name}: {int(bad.sum())} of {len(r)} rays are not finite (first at row {int(np.argmax(bad))}); "

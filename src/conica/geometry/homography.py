@@ -21,7 +21,8 @@ from typing import Any, List, Optional
 import numpy as np
 
 from ._checks import ray_pairs, unit_rays
-from .lifting import angle_between, conditioned, conditioning, skew
+from ..transforms import skew
+from .lifting import angle_between, conditioned, conditioning
 from .ransac import Seed, fit_pairs
 
 __all__ = ["HomographyEstimate", "PlanarMotion", "estimate_homography", "homography_errors", "decompose_homography"]

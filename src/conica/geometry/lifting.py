@@ -77,16 +77,6 @@ def conditioned(rays: np.ndarray, T: np.ndarray) -> np.ndarray:
     return y / np.linalg.norm(y, axis=1, keepdims=True)
 
 
-def skew(v: np.ndarray) -> np.ndarray:
-    """[v]x for each row of v (``(n, 3)`` -> ``(n, 3, 3)``), or for one vector."""
-    v = np.asarray(v, dtype=np.float64)
-    out = np.zeros(v.shape[:-1] + (3, 3))
-    out[..., 0, 1], out[..., 0, 2] = -v[..., 2], v[..., 1]
-    out[..., 1, 0], out[..., 1, 2] = v[..., 2], -v[..., 0]
-    out[..., 2, 0], out[..., 2, 1] = -v[..., 1], v[..., 0]
-    return out
-
-
 def angle_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Angle (radians, in [0, pi]) between rows of a and b, accurate near 0."""
     return np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), np.einsum("...i,...i->...", a, b))

@@ -10,6 +10,8 @@ from typing import Callable, Optional, Union
 import cv2
 import numpy as np
 
+from ..transforms import transform
+
 from ..targets import Checkerboard
 from .folder import new_folder
 from .lens import Lens
@@ -59,7 +61,7 @@ def render_dataset(lens: Union[Lens, str], out, frames: int = 30, board: Optiona
             image = renderer.render(board, T, rng, look)
             if not cv2.imwrite(str(tmp / name), image):
                 raise OSError(f"{tmp / name}: cannot write the image")
-            corners, _ = lens.camera.project(board.points @ T[:3, :3].T + T[:3, 3])
+            corners, _ = lens.camera.project(transform(T, board.points))
             records.append(FrameTruth(image=name, T_cam_board=T, corners_px=corners))
             if progress:
                 progress(i + 1, frames)

@@ -1,63 +1,34 @@
-"""Writing a whole output folder so that a reader never sees half of one.
-
-:func:`new_folder` checks the destination first (a non-empty folder is
-refused unless ``force``), hands out a temporary folder beside it to fill,
-and only when everything succeeded swaps it into place; on any error the
-temporary folder is removed and the destination is left as it was.
-"""
+"""The check of a synthetic dataset's output folder; the folder itself is
+written whole or not at all by :func:`conica.atomic.replaced_folder`."""
 
 from __future__ import annotations
 
-import os
-import shutil
-import tempfile
-from contextlib import contextmanager
 from pathlib import Path
-from typing import Callable, Iterator, Optional
+from typing import Callable, ContextManager, Optional
 
-__all__ = ["OutputFolderError", "check_destination", "new_folder"]
+from ..atomic import replaced_folder
+from ..errors import OutputError, OutputExistsError
 
-
-class OutputFolderError(ValueError):
-    """The destination folder cannot be written (exists, not a folder, ...)."""
+__all__ = ["check_destination", "new_folder"]
 
 
 def check_destination(out: Path, force: bool, may_replace: Optional[Callable[[Path], bool]] = None) -> None:
-    """Raises OutputFolderError unless ``out`` is absent, an empty folder,
-    or (with ``force``, or where ``may_replace(out)`` says so) a folder."""
+    """Raises OutputError unless ``out`` is absent, an empty folder, or
+    (with ``force``, or where ``may_replace(out)`` says so) a folder."""
     if not out.exists():
         if not out.parent.is_dir():
-            raise OutputFolderError(f"{out}: its parent folder {out.parent} does not exist")
+            raise OutputError(f"{out}: its parent folder {out.parent} does not exist")
         return
     if not out.is_dir():
-        raise OutputFolderError(f"{out}: exists and is not a folder")
+        raise OutputError(f"{out}: exists and is not a folder")
     if any(out.iterdir()) and not force and not (may_replace and may_replace(out)):
-        raise OutputFolderError(f"{out}: the folder is not empty (use --force to replace it)")
+        raise OutputExistsError(f"{out}: the folder is not empty")
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-@contextmanager
-def new_folder(out, force: bool = False, may_replace: Optional[Callable[[Path], bool]] = None) -> Iterator[Path]:
-    """Yields an empty temporary folder that replaces ``out`` when the block
-    ends without an exception (see the module docstring)."""
+def new_folder(out, force: bool = False, may_replace: Optional[Callable[[Path], bool]] = None) -> ContextManager[Path]:
+    """A folder to fill that replaces ``out`` whole when the block ends
+    without an exception (:func:`conica.atomic.replaced_folder`), after
+    :func:`check_destination`."""
     out = Path(out)
     check_destination(out, force, may_replace)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
-    os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes it private; the result is an ordinary folder
-    try:
-        yield tmp
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=out.parent))
-            os.replace(out, old / out.name)
-            os.replace(tmp, out)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+    return replaced_folder(out, lambda o: check_destination(o, force, may_replace))

@@ -27,6 +27,8 @@ from typing import List, Optional
 
 import numpy as np
 
+from ..transforms import POSE_SIZE, make_pose, pose_rotation, rotation_from_rotvec, transform
+
 from ..fov import max_ray_angle
 from ..models import CameraModel
 from ..targets import Checkerboard
@@ -87,21 +89,17 @@ def _outline(board: Checkerboard, beyond_squares: float, per_square: int = 4) ->
     return np.concatenate([xy, np.zeros((len(xy), 1))], axis=1)
 
 
-def _transform(T: np.ndarray, points: np.ndarray) -> np.ndarray:
-    return points @ T[:3, :3].T + T[:3, 3]
-
-
 def pose_problem(camera: CameraModel, board: Checkerboard, T_cam_board: np.ndarray,
                  limits: PoseLimits) -> Optional[str]:
     """What makes ``T_cam_board`` unusable for a synthetic capture, or None."""
-    R, t = T_cam_board[:3, :3], T_cam_board[:3, 3]
+    R, t = pose_rotation(T_cam_board), T_cam_board[4:]
     if (-R.T @ t)[2] >= 0:
         return "the camera sees the back of the board"
     w, h = camera.size
     m = limits.margin_px
     quiet_zone = _outline(board, limits.quiet_zone_squares)
     for what, points, margin in (("a corner", board.points, m), ("the pattern's white margin", quiet_zone, 0.0)):
-        X = _transform(T_cam_board, points)
+        X = transform(T_cam_board, points)
         uv, valid = camera.project(X)
         if not valid.all():
             return f"{what} does not project validly"
@@ -114,7 +112,7 @@ def pose_problem(camera: CameraModel, board: Checkerboard, T_cam_board: np.ndarr
         view = np.arccos(np.clip((X @ R[:, 2]) / np.linalg.norm(X, axis=1), -1.0, 1.0))
         if (view > limits.max_view).any():
             return f"{what} is seen too obliquely"
-    corners_uv, _ = camera.project(_transform(T_cam_board, board.points))
+    corners_uv, _ = camera.project(transform(T_cam_board, board.points))
     grid = corners_uv.reshape(board.rows, board.cols, 2)
     steps = np.concatenate([np.linalg.norm(np.diff(grid, axis=0), axis=2).ravel(),
                             np.linalg.norm(np.diff(grid, axis=1), axis=2).ravel()])
@@ -123,20 +121,14 @@ def pose_problem(camera: CameraModel, board: Checkerboard, T_cam_board: np.ndarr
     return None
 
 
-def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Rodrigues' formula: the rotation by ``angle`` about the unit ``axis``."""
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * (k @ k)
-
-
 def _facing(direction: np.ndarray) -> np.ndarray:
     """The smallest rotation taking the optical axis e_z to ``direction``."""
     axis = np.cross([0.0, 0.0, 1.0], direction)
     sin_angle = np.linalg.norm(axis)
     angle = np.arctan2(sin_angle, direction[2])
     if sin_angle < 1e-12:
-        return np.eye(3) if direction[2] > 0 else _rotation(np.array([1.0, 0.0, 0.0]), np.pi)
-    return _rotation(axis / sin_angle, angle)
+        return np.eye(3) if direction[2] > 0 else rotation_from_rotvec(np.array([np.pi, 0.0, 0.0]))
+    return rotation_from_rotvec(axis / sin_angle * angle)
 
 
 def _pixel_extent(camera: CameraModel, board: Checkerboard, T: np.ndarray) -> float:
@@ -144,7 +136,7 @@ def _pixel_extent(camera: CameraModel, board: Checkerboard, T: np.ndarray) -> fl
     s = board.square
     outer = np.array([[-s, -s, 0], [board.cols * s, -s, 0], [board.cols * s, board.rows * s, 0],
                       [-s, board.rows * s, 0]])
-    uv, valid = camera.project(_transform(T, outer))
+    uv, valid = camera.project(transform(T, outer))
     if not valid.all():
         return np.nan
     return float(max(np.linalg.norm(uv[0] - uv[2]), np.linalg.norm(uv[1] - uv[3])))
@@ -179,7 +171,7 @@ class _CentreSampler:
 def sample_poses(camera: CameraModel, board: Checkerboard, n: int, rng: RandomLike = None, *,
                  max_angle: Optional[float] = None, max_tilt_deg: float = 50.0, max_roll_deg: float = 30.0,
                  size_range=(0.4, 0.8), **limits) -> np.ndarray:
-    """``n`` poses ``T_cam_board`` (an ``(n, 4, 4)`` array) that spread the
+    """``n`` poses ``T_cam_board`` (an ``(n, 7)`` array, :mod:`conica.transforms`) that spread the
     board over ``camera``'s field of view; see the module docstring.
 
     ``max_angle`` is the lens's image circle (radians; default: the model's
@@ -208,7 +200,7 @@ def sample_poses(camera: CameraModel, board: Checkerboard, n: int, rng: RandomLi
                 poses.append(T)
                 sampler.chosen.append(aim_uv)
                 break
-    return np.array(poses).reshape(-1, 4, 4)
+    return np.array(poses).reshape(-1, POSE_SIZE)
 
 
 class _PoseDraw:
@@ -245,13 +237,9 @@ class _PoseDraw:
             return None
         facing = _facing(ray)
         tilt_axis = facing @ np.array([np.cos(self.tilt_azimuth), np.sin(self.tilt_azimuth), 0.0])  # normal to ray
-        R = _rotation(tilt_axis, self.tilt) @ facing @ _rotation(np.array([0.0, 0.0, 1.0]), self.roll)
+        R = rotation_from_rotvec(tilt_axis * self.tilt) @ facing @ rotation_from_rotvec(np.array([0.0, 0.0, self.roll]))
         centre_b = np.array([(board.cols - 1) / 2 * board.square, (board.rows - 1) / 2 * board.square, 0.0])
-        T = np.eye(4)
-        T[:3, :3] = R
-        T[:3, 3] = ray - R @ centre_b  # the board centre 1 m along the ray
-        extent_at_1m = _pixel_extent(camera, board, T)
+        extent_at_1m = _pixel_extent(camera, board, make_pose(R, ray - R @ centre_b))  # the board centre 1 m along the ray
         if not np.isfinite(extent_at_1m) or extent_at_1m <= 0:
             return None
-        T[:3, 3] = ray * (distance_factor * extent_at_1m / self.extent_px) - R @ centre_b
-        return T
+        return make_pose(R, ray * (distance_factor * extent_at_1m / self.extent_px) - R @ centre_b)

@@ -24,6 +24,8 @@ from typing import Optional, Union
 import cv2
 import numpy as np
 
+from ..transforms import POSE_SIZE, pose_rotation
+
 from ..models import CameraModel
 from ..targets import Checkerboard
 
@@ -148,9 +150,9 @@ class Renderer:
         """The anti-aliased scene, ``(h, w)`` float32 in [0, 1], before blur,
         light and noise; 0 where the lens lights no ray."""
         T = np.asarray(T_cam_board, dtype=np.float64)
-        if T.shape != (4, 4) or not np.isfinite(T).all():
-            raise ValueError(f"T_cam_board must be a finite 4 x 4 matrix, got shape {T.shape}")
-        R, t = T[:3, :3], T[:3, 3]
+        if T.shape != (POSE_SIZE,) or not np.isfinite(T).all():
+            raise ValueError(f"T_cam_board must be a finite pose (qw qx qy qz tx ty tz), got shape {T.shape}")
+        R, t = pose_rotation(T), T[4:]
         # The board plane in the camera frame: X = R p + t with p_z = 0. A ray d
         # meets it at depth lam = (n . t) / (n . d), n = R e_z, and the board
         # point there is p = R^T (lam d - t). Below, x and y are in squares and
@@ -197,7 +199,7 @@ def render_board(camera: CameraModel, board: Checkerboard, T_cam_board: np.ndarr
                  *, max_angle: Optional[float] = None, rng: RandomLike = None,
                  appearance: Optional[Appearance] = None) -> np.ndarray:
     """The ``(h, w)`` uint8 grey image of ``board`` seen by ``camera`` at pose
-    ``T_cam_board`` (4 x 4, board frame to camera frame).
+    ``T_cam_board`` (qw qx qy qz tx ty tz, board frame to camera frame: conica.transforms).
 
     ``max_angle`` (radians) is the lens's image circle: rays beyond it are
     black. ``rng`` (a numpy Generator or a seed; None: seed 0) drives the

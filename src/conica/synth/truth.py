@@ -3,12 +3,12 @@
 ::
 
     {
-      "format": "conica-synth-truth", "version": 1,
+      "format": "conica-synth-truth", "version": 2,
       "model": "eucm", "params": {"fu": 298.0, ...}, "image_size": [1296, 966],
       "lens": "fisheye185", "image_circle_deg": 185.0,
       "board": {"type": "checkerboard", "cols": 9, "rows": 6, "square": 0.03},
       "seed": 0, "supersample": 3, "appearance": {...},
-      "frames": [{"image": "img_000.png", "T_cam_board": [[...4 x 4...]],
+      "frames": [{"image": "img_000.png", "T_cam_board": [qw, qx, qy, qz, tx, ty, tz],
                   "corners_px": [[u, v], ...]}, ...]
     }
 
@@ -27,6 +27,8 @@ from typing import Any, Dict, List, Optional
 
 import numpy as np
 
+from ..transforms import POSE_SIZE, transform
+
 from ..atomic import write_text_atomic
 from ..models import CameraModel, MODELS
 from ..targets import Checkerboard
@@ -34,7 +36,7 @@ from ..targets import Checkerboard
 __all__ = ["FrameTruth", "Truth", "TruthFileError", "load_truth", "truth_json", "write_truth"]
 
 FORMAT = "conica-synth-truth"
-VERSION = 1
+VERSION = 2  # 2: T_cam_board as a pose (qw qx qy qz tx ty tz) instead of a 4 x 4 matrix
 
 
 class TruthFileError(ValueError):
@@ -48,7 +50,7 @@ class TruthFileError(ValueError):
 @dataclass
 class FrameTruth:
     image: str  #: the image's file name, in the dataset folder
-    T_cam_board: np.ndarray  #: (4, 4), board frame to camera frame
+    T_cam_board: np.ndarray  #: (7,) board frame to camera frame (conica.transforms)
     corners_px: np.ndarray  #: (num_points, 2), true pixels in board-id order
 
 
@@ -66,7 +68,7 @@ class Truth:
     def covered_angle(self) -> float:
         """The largest angle (radians) from the optical axis of any true
         corner: how far out the dataset constrains the lens."""
-        X = np.concatenate([self.board.points @ f.T_cam_board[:3, :3].T + f.T_cam_board[:3, 3] for f in self.frames])
+        X = np.concatenate([transform(f.T_cam_board, self.board.points) for f in self.frames])
         return float(np.arccos(np.clip(X[:, 2] / np.linalg.norm(X, axis=1), -1.0, 1.0)).max())
 
     def to_dict(self) -> dict:
@@ -155,7 +157,7 @@ def load_truth(path) -> Truth:
             raise TruthFileError(path, where, "expected image, T_cam_board and corners_px")
         frames.append(FrameTruth(
             image=frame["image"],
-            T_cam_board=_finite_array(path, f"{where}.T_cam_board", frame.get("T_cam_board"), (4, 4)),
+            T_cam_board=_finite_array(path, f"{where}.T_cam_board", frame.get("T_cam_board"), (POSE_SIZE,)),
             corners_px=_finite_array(path, f"{where}.corners_px", frame.get("corners_px"), (board.num_points, 2))))
     circle = doc.get("image_circle_deg")
     if circle is not None and not (isinstance(circle, (int, float)) and math.isfinite(circle)):

@@ -20,13 +20,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, List, Optional, TextIO
 
-from ..accuracy import projection_error
-from ..calib.calibrate import calibrate
-from ..calib.result import CalibrationResult
-from .dataset import DEFAULT_BOARD, render_dataset
-from .folder import new_folder
-from .presets import preset
-from .truth import Truth
+from .accuracy import projection_error
+from .calib.calibrate import calibrate
+from .calib.result import CalibrationResult
+from .synth.dataset import DEFAULT_BOARD, render_dataset
+from .synth.folder import new_folder
+from .synth.presets import preset
+from .synth.truth import Truth
 
 __all__ = ["DEMO_LENS", "DemoResult", "is_demo_folder", "run_demo"]
 

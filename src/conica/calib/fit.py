@@ -1,0 +1,98 @@
+"""The calibration solver from Python: one call into ``conica._core`` per fit.
+
+:func:`robust_fit` is the whole robust fit of the C++ solver
+(``cpp/include/conica/calib/solve.hpp``): rounds of outlier rejection with
+Ceres' Huber loss, frame rejection, a last least-squares solve on the inliers
+and the covariance of the intrinsics. :func:`fit_poses` solves the poses of
+frames with the camera held fixed (the held-out frames of a
+cross-validation fold, all in one solve). Both return what C++ computed;
+nothing is recomputed here.
+
+Observations cross as the problem's smallest case: camera 0, target 0, one
+view per frame, keys ``(camera, frame, target, point)``; poses as rows
+``qw qx qy qz tx ty tz`` (:mod:`conica.transforms`), NaN rows for frames
+with no pose.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import List, Optional, Sequence
+
+import numpy as np
+
+from .. import _core
+from ..errors import CalibrationError
+from ..models import CameraModel
+from ..transforms import POSE_SIZE
+from .observations import Observations
+
+__all__ = ["Fit", "STATUS_NAMES", "robust_fit", "fit_poses"]
+
+#: The C++ solver's PointStatus codes, by value.
+STATUS_NAMES = ("inlier", "outlier", "invalid", "frame-rejected")
+
+
+@dataclass
+class Fit:
+    camera: CameraModel
+    poses: np.ndarray  #: (F, 7) T_cam_board, NaN rows for frames not used
+    residuals: np.ndarray  #: (M, 2) projected - observed in obs.flat() order, NaN where invalid or not used
+    status: np.ndarray  #: (M,) uint8 index into STATUS_NAMES
+    frame_rejected: List[str]  #: per frame, why it was rejected ("" where used or never posed)
+    threshold_px: float
+    rounds: int
+    solve_s: float  #: Ceres time of every round and the last solve
+    converged: bool
+    message: str
+    iterations: int
+    covariance: Optional[np.ndarray]  #: (N, N) of the intrinsics, or None
+    covariance_message: str
+
+    @property
+    def frames_used(self) -> np.ndarray:
+        """(F,) bool: the frames in the final solve."""
+        return ~np.isnan(self.poses[:, 0])
+
+
+def _problem(camera: CameraModel, fixed: Sequence[str], obs: Observations, poses: np.ndarray) -> dict:
+    frame_index, point_index, uv = obs.flat()
+    keys = np.zeros((uv.shape[0], 4), dtype=np.int32)
+    keys[:, 1], keys[:, 3] = frame_index, point_index
+    return dict(cameras=[camera._impl], fixed=[list(fixed)], T_cam_rig=np.array([[1.0, 0, 0, 0, 0, 0, 0]]),
+                targets=[np.ascontiguousarray(obs.board.points)], num_frames=len(obs.frames), keys=keys,
+                uv=np.ascontiguousarray(uv), T_rig_target=np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, POSE_SIZE))
+
+
+def _camera(out: dict, like: CameraModel) -> CameraModel:
+    return type(like).from_params(np.asarray(out["cameras"][0].params), size=like.size)
+
+
+def robust_fit(camera: CameraModel, poses: np.ndarray, obs: Observations, *, fixed: Sequence[str] = (),
+               inliers: Optional[np.ndarray] = None, max_iterations: int = 100, threads: int = 2) -> Fit:
+    """The robust fit of ``camera`` and the frames' ``poses`` (NaN rows: not
+    used) on ``obs``; ``inliers`` ``(M,)`` is the starting classification
+    (default: every corner). Raises CalibrationError when fewer than 3 frames
+    can be fitted, ValueError for bad input."""
+    try:
+        out = _core.robust_fit(**_problem(camera, fixed, obs, poses), inliers=inliers, max_iterations=max_iterations,
+                               threads=threads)
+    except _core.CalibrationFailure as e:
+        raise CalibrationError(str(e)) from None
+    cov = out["covariance"][0]
+    return Fit(camera=_camera(out, camera), poses=np.asarray(out["T_rig_target"]),
+               residuals=np.asarray(out["residuals"]), status=np.asarray(out["status"]),
+               frame_rejected=list(out["view_rejected"]), threshold_px=float(out["threshold_px"][0]),
+               rounds=int(out["rounds"]), solve_s=float(out["solve_s"]), converged=bool(out["converged"]),
+               message=str(out["message"]), iterations=int(out["iterations"]),
+               covariance=None if cov is None else np.asarray(cov), covariance_message=str(out["covariance_message"][0]))
+
+
+def fit_poses(camera: CameraModel, poses: np.ndarray, obs: Observations, use: np.ndarray, *,
+              threads: int = 2) -> np.ndarray:
+    """The residuals ``(M, 2)`` of ``obs`` after one Huber solve of the
+    frames' ``poses`` (NaN rows: not solved) from the corners in ``use`` with
+    ``camera`` fixed; NaN where a corner does not project or its frame has no pose."""
+    out = _core.solve(**_problem(camera, camera.param_names, obs, poses), use=use, compute_covariance=False,
+                      threads=threads)
+    return np.asarray(out["residuals"])
