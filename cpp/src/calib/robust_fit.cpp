@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "conica/calib/solve.hpp"
+#include "state.hpp"
+#include "validate.hpp"
 
 namespace conica::calib {
 namespace {
@@ -75,11 +77,14 @@ RobustFit robust_fit(const Problem& problem, const RobustOptions& options, const
     throw std::invalid_argument("T_rig_target: one pose per frame and target is needed");
   }
   const int V = problem.num_views();
-  std::vector<std::vector<std::size_t>> of_view(V);
+  std::vector<bool> posed_observation(M);
   for (std::size_t k = 0; k < M; ++k) {
     const int v = problem.view_of(problem.observations[k]);
-    if (v >= 0 && v < V) of_view[v].push_back(k);
+    posed_observation[k] = v >= 0 && v < V && problem.T_rig_target[v].has_value();
   }
+  detail::check_problem(problem, options.solve, posed_observation);
+  std::vector<std::vector<std::size_t>> of_view(V);
+  for (std::size_t k = 0; k < M; ++k) of_view[problem.view_of(problem.observations[k])].push_back(k);
   std::vector<bool> use_view(V);
   for (int v = 0; v < V; ++v) use_view[v] = problem.T_rig_target[v].has_value() && !of_view[v].empty();
   const int posed = static_cast<int>(std::count(use_view.begin(), use_view.end(), true));
@@ -88,6 +93,24 @@ RobustFit robust_fit(const Problem& problem, const RobustOptions& options, const
   RobustFit fit;
   fit.view_rejected.assign(V, "");
   Problem state = problem;
+  // An observation that does not project from the start cannot be solved
+  // from it (Ceres needs a valid first evaluation): it starts as an outlier,
+  // and a view left with too few corners is not used.
+  const std::vector<Eigen::Vector2d> start = detail::initial_residuals(problem);
+  for (int v = 0; v < V; ++v) {
+    if (!use_view[v]) continue;
+    int kept = 0;
+    for (const std::size_t k : of_view[v]) {
+      inliers[k] = inliers[k] && start[k].allFinite();
+      kept += inliers[k];
+    }
+    if (kept < options.min_view_points) {
+      use_view[v] = false;
+      state.T_rig_target[v].reset();
+      fit.view_rejected[v] = "only " + std::to_string(kept) + " of " + std::to_string(of_view[v].size()) +
+                             " corners project from the initial camera and pose";
+    }
+  }
   const auto used = [&] {
     std::vector<bool> u(M);
     for (std::size_t k = 0; k < M; ++k) u[k] = inliers[k] && use_view[problem.view_of(problem.observations[k])];

@@ -44,15 +44,11 @@ std::unique_ptr<ceres::LossFunction> make_loss(Loss loss, double scale_px) {
 
 /// Throws unless every used observation projects from the initial state:
 /// Ceres could not take a first step, and the caller's initialisation is wrong.
-void check_initial_projections(const Problem& problem, const std::vector<bool>& use,
-                               const std::vector<Pose>& T_cam_rig, const std::vector<std::optional<Pose>>& T_rig_target) {
-  std::vector<AnyCamera<double>> cameras;
-  for (const CameraSetup& c : problem.cameras) cameras.push_back(c.camera);
+void check_initial_projections(const Problem& problem, const std::vector<bool>& use) {
+  const std::vector<Eigen::Vector2d> start = detail::initial_residuals(problem);
   std::size_t invalid = 0, first = 0;
-  for (std::size_t k = 0; k < problem.observations.size(); ++k) {
-    if (!use.empty() && !use[k]) continue;
-    const Observation& o = problem.observations[k];
-    if (!detail::residual(o, cameras, T_cam_rig, T_rig_target, problem).allFinite() && invalid++ == 0) first = k;
+  for (std::size_t k = 0; k < start.size(); ++k) {
+    if ((use.empty() || use[k]) && !start[k].allFinite() && invalid++ == 0) first = k;
   }
   if (invalid > 0) {
     const Observation& o = problem.observations[first];
@@ -67,6 +63,7 @@ void check_initial_projections(const Problem& problem, const std::vector<bool>& 
 
 Solution solve(const Problem& problem, const SolveOptions& options, const std::vector<bool>& use) {
   detail::check_problem(problem, options, use);
+  check_initial_projections(problem, use);
   const int num_cameras = static_cast<int>(problem.cameras.size());
   const int num_views = problem.num_views();
 
@@ -81,7 +78,6 @@ Solution solve(const Problem& problem, const SolveOptions& options, const std::v
   for (int v = 0; v < num_views; ++v) {
     if (problem.T_rig_target[v]) T_rig_target[v] = detail::normalized(*problem.T_rig_target[v]);
   }
-  check_initial_projections(problem, use, T_cam_rig, T_rig_target);
 
   // The loss and the manifolds are shared by many blocks and outlive the
   // problem, which does not own them.

@@ -56,4 +56,15 @@ inline std::vector<Eigen::Vector2d> residuals(const Problem& problem, const Solu
   return out;
 }
 
+/// Every observation's residual at the problem's initial state (poses normalised).
+inline std::vector<Eigen::Vector2d> initial_residuals(const Problem& problem) {
+  Solution start;
+  for (const CameraSetup& c : problem.cameras) {
+    start.cameras.push_back(c.camera);
+    start.T_cam_rig.push_back(normalized(c.T_cam_rig));
+  }
+  for (const auto& p : problem.T_rig_target) start.T_rig_target.push_back(p ? std::optional<Pose>(normalized(*p)) : std::nullopt);
+  return residuals(problem, start);
+}
+
 }  // namespace conica::calib::detail
