@@ -9,6 +9,11 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+# Our own code compiles without warnings: every target of this project adds
+# CONICA_WARNINGS (third-party headers come in as system includes).
+option(CONICA_WERROR "Treat warnings in conica's own code as errors" ON)
+set(CONICA_WARNINGS $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra $<$<BOOL:${CONICA_WERROR}>:-Werror>>)
+
 # The header-only core.
 add_library(conica INTERFACE)
 add_library(conica::conica ALIAS conica)
@@ -28,6 +33,7 @@ add_library(conica_calib STATIC
   cpp/src/calib/validate.cpp)
 add_library(conica::calib ALIAS conica_calib)
 target_link_libraries(conica_calib PUBLIC conica Ceres::ceres)
+target_compile_options(conica_calib PRIVATE ${CONICA_WARNINGS})
 set_target_properties(conica_calib PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The binding's AVX-512 EUCM batch kernels (cpp/python/eucm_avx512.hpp), for
@@ -37,6 +43,7 @@ include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag("-mavx512f -mfma -mbmi2" CONICA_HAVE_AVX512)
 add_library(conica_eucm_avx512 STATIC cpp/python/eucm_avx512.cpp)
 target_link_libraries(conica_eucm_avx512 PUBLIC conica)
+target_compile_options(conica_eucm_avx512 PRIVATE ${CONICA_WARNINGS})
 set_target_properties(conica_eucm_avx512 PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(CONICA_HAVE_AVX512)
   # -ffp-contract=off: no fused multiply-adds, so the kernels round as the scalar model does.
@@ -55,6 +62,7 @@ if(SKBUILD)
     cpp/python/geometry_bindings.cpp)
   find_package(Threads REQUIRED)
   target_link_libraries(_core PRIVATE conica conica_calib conica_eucm_avx512 Threads::Threads)
+  target_compile_options(_core PRIVATE ${CONICA_WARNINGS})
   install(TARGETS _core LIBRARY DESTINATION conica)
 endif()
 

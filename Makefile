@@ -8,7 +8,7 @@ PIP       := $(VENV)/bin/pip
 CPP_BUILD ?= build/cpp
 JOBS      ?= $(shell nproc)
 
-.PHONY: all setup system-deps install test test-cpp test-python demo bench clean
+.PHONY: all setup system-deps install test test-cpp test-python demo bench lint format stubs clean
 
 all: install
 
@@ -23,14 +23,33 @@ $(VENV)/.created:
 # The build requirements (pyproject.toml's [build-system]), installed once so
 # that rebuilds reuse build/ instead of a fresh isolated environment.
 $(VENV)/.deps: $(VENV)/.created pyproject.toml
-	$(PIP) install -q "scikit-build-core>=0.10" "nanobind>=2.0"
+	$(PIP) install -q "scikit-build-core>=0.10" "nanobind==3.1.0"
 	touch $@
 
 setup: system-deps $(VENV)/.deps
 
-# The package with its runtime and test dependencies.
+# The package with its runtime, test and lint dependencies.
 install: setup
-	$(PIP) install -q --no-build-isolation '.[test]'
+	$(PIP) install -q --no-build-isolation '.[test,lint]'
+
+CPP_SOURCES = $(shell git ls-files 'cpp/*.hpp' 'cpp/*.cpp' 'benchmarks/*.cpp')
+PY_SOURCES  = src tests benchmarks
+STUB        = src/conica/_core.pyi
+
+# ruff and clang-format over the whole tree, and the checked-in type stubs of
+# conica._core against the built module (nanobind's stubgen).
+lint: install
+	$(VENV)/bin/ruff check $(PY_SOURCES)
+	clang-format --dry-run -Werror $(CPP_SOURCES)
+	$(PY) -m nanobind.stubgen -q -m conica._core -o build/_core.pyi
+	diff -u $(STUB) build/_core.pyi || (echo "$(STUB) is stale: run make stubs" && false)
+
+format: install
+	$(VENV)/bin/ruff check --fix -q $(PY_SOURCES)
+	clang-format -i $(CPP_SOURCES)
+
+stubs: install
+	$(PY) -m nanobind.stubgen -q -m conica._core -o $(STUB)
 
 test-cpp: setup
 	cmake -S . -B $(CPP_BUILD) -G Ninja -DCONICA_BUILD_TESTS=ON -DCMAKE_BUILD_TYPE=Release > /dev/null

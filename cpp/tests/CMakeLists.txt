@@ -17,7 +17,7 @@ add_executable(conica_model_tests
   float_test.cpp)
 target_link_libraries(conica_model_tests PRIVATE conica::conica GTest::gtest_main Ceres::ceres)
 target_compile_options(conica_model_tests PRIVATE
-  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+  ${CONICA_WARNINGS})
 
 gtest_discover_tests(conica_model_tests DISCOVERY_TIMEOUT 60)
 add_subdirectory(calib)

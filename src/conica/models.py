@@ -24,6 +24,7 @@ import numpy as np
 
 from . import _core
 from .arrays import as_batch
+from .errors import InputError
 
 __all__ = ["CameraModel", "MODELS", "model_class"] + [c.__name__ for c in _core.models]
 
@@ -174,4 +175,4 @@ def model_class(name: str) -> type:
     try:
         return MODELS[name]
     except KeyError:
-        raise ValueError(f"unknown camera model '{name}' (known: {', '.join(MODELS)})") from None
+        raise InputError(f"unknown camera model '{name}' (known: {', '.join(MODELS)})") from None

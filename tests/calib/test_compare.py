@@ -15,7 +15,7 @@ import pytest
 import conica
 from calib_synthetic import make_observations
 from conica import Checkerboard
-from conica.calib.calibrate import Seeds
+from conica.calib.seeds import Seeds
 from conica.calib.compare import compare_models, comparison_json, comparison_table, cross_validate
 from conica.cli import main
 from conica.calib.corners_io import write_corners_json
@@ -80,14 +80,14 @@ def test_the_eucm_seed_is_computed_once_per_set_of_frames(obs, monkeypatch):
     """One initial approximation (the folds' seeds start from the fit of all
     frames) and one EUCM fit per set of frames (1 + 4 folds), for any number
     of compared models; the old pipeline ran both once per model and fold."""
-    from conica.calib import calibrate as pipeline
+    from conica.calib import seeds as pipeline
 
     calls, fits = [], []
     real_initial, real_fit = pipeline.initial_eucm, pipeline.robust_fit
     monkeypatch.setattr(pipeline, "initial_eucm", lambda o: calls.append(len(o.frames)) or real_initial(o))
     monkeypatch.setattr(pipeline, "robust_fit", lambda c, *a, **k: fits.append(c.model) or real_fit(c, *a, **k))
     compare_models(obs, ["ucm", "eucm", "ds", "kb4"], folds=4)
-    assert calls == [24]
+    assert calls == [len(obs.frames)]
     assert fits.count("eucm") == 5 and len(fits) == 5 * 4
 
 

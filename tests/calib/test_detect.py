@@ -18,7 +18,7 @@ from calib_synthetic import axis_angle
 from conica import Checkerboard
 from conica.calib import detect as detect_module
 from conica.calib.detect import detect_checkerboard
-from conica.calib.poses import rotation_to_quaternion, transform
+from conica.transforms import quaternion_from_rotation, transform
 
 BOARD = Checkerboard(9, 6, 0.03)
 #: Rendered with 3 x 3 supersampling and a light blur: both OpenCV detectors
@@ -39,7 +39,7 @@ def shot(camera_name: str, view_deg: float, roll_deg: float = 0.0, distance: flo
     d = axis_angle(np.array([0.0, 1.0, 0.0]), np.radians(view_deg)) @ np.array([0.0, 0.0, 1.0])
     R = (axis_angle(np.array([0.0, 1.0, 0.0]), np.radians(view_deg))
          @ axis_angle(np.array([0.0, 0.0, 1.0]), np.radians(roll_deg)) @ axis_angle(np.array([1.0, 0, 0]), 0.25))
-    pose = np.concatenate([rotation_to_quaternion(R), distance * d - R @ BOARD.points.mean(axis=0)])
+    pose = np.concatenate([quaternion_from_rotation(R), distance * d - R @ BOARD.points.mean(axis=0)])
     truth, valid = camera.project(transform(pose, BOARD.points))
     assert valid.all()
     image = cv2.GaussianBlur(render(camera, BOARD, pose, supersample=3), (0, 0), 0.6)

@@ -10,7 +10,7 @@ import pytest
 from calib_render import small_board_image
 from calib_synthetic import lens_observations
 from conica import Checkerboard
-from conica.calib import robust
+from conica.calib import seeds as pipeline
 from conica.calib.calibrate import calibrate
 from conica.calib.corners_io import write_corners_json
 from conica.cli import main
@@ -61,7 +61,7 @@ def test_existing_camera_file_is_kept_without_force(corners, tmp_path, capsys):
     out.mkdir()
     (out / "camera.yaml").write_text("precious: true\n")
     code = main(["calibrate", str(corners / "good.json"), "--out", str(out)])
-    assert code != 0 and "use --force" in capsys.readouterr().err
+    assert code != 0 and "--force replaces it" in capsys.readouterr().err
     assert (out / "camera.yaml").read_text() == "precious: true\n"
     assert main(["calibrate", str(corners / "good.json"), "--out", str(out), "--force"]) == 0
     assert "model: eucm" in (out / "camera.yaml").read_text()
@@ -69,15 +69,15 @@ def test_existing_camera_file_is_kept_without_force(corners, tmp_path, capsys):
 
 
 def test_a_solve_that_does_not_converge_writes_nothing(corners, tmp_path, monkeypatch):
-    real = robust.solve
+    real = pipeline.robust_fit
 
     def never_converges(*args, **kwargs):
-        sol = real(*args, **kwargs)
-        sol.converged = False
-        sol.message = "Maximum number of iterations reached."
-        return sol
+        fit = real(*args, **kwargs)
+        fit.converged = False
+        fit.message = "Maximum number of iterations reached."
+        return fit
 
-    monkeypatch.setattr(robust, "solve", never_converges)
+    monkeypatch.setattr(pipeline, "robust_fit", never_converges)
     out = tmp_path / "out"
     with pytest.raises(ConicaError, match="did not converge"):
         calibrate([corners / "good.json"], out=out)
@@ -98,7 +98,7 @@ def test_bad_options_are_named(corners, tmp_path, capsys, args, message):
 def test_images_need_a_board(tmp_path, capsys):
     cv2.imwrite(str(tmp_path / "a.png"), np.zeros((10, 10), np.uint8))
     assert main(["calibrate", str(tmp_path / "a.png"), "--out", str(tmp_path / "o")]) != 0
-    assert "give --cols, --rows and --square" in capsys.readouterr().err
+    assert "images need the board's columns, rows and square size" in capsys.readouterr().err
 
 
 def test_missing_input_is_named(tmp_path, capsys):

@@ -18,7 +18,7 @@ from calib_synthetic import LENSES, lens_observations
 from conica import Checkerboard
 from conica.calib.calibrate import calibrate_observations
 from conica.calib.initial import fit_model, frame_poses, initial_eucm
-from conica.calib.solve import solve
+from conica.transforms import transform
 
 BOARD = Checkerboard(9, 6, 0.04)
 NOISE_PX = 0.3
@@ -33,8 +33,9 @@ RMS_SLACK = 1e-6
 def test_pipeline_from_the_automatic_start_reaches_the_truth(lens):
     cam, obs, true_poses = lens_observations(lens, seed=3, noise_px=NOISE_PX, board=BOARD)
     result = calibrate_observations(obs, cam.model, fixed=[])
-    at_truth = solve(cam, true_poses, obs, fixed=cam.param_names, loss="none", compute_covariance=False)
-    truth_rms = np.sqrt(np.mean(np.sum(at_truth.residuals ** 2, axis=1)))
+    at_truth = np.concatenate([cam.project(transform(T, BOARD.points[f.ids]))[0] - f.corners_px
+                               for T, f in zip(true_poses, obs.frames)])
+    truth_rms = np.sqrt(np.mean(np.sum(at_truth ** 2, axis=1)))
     assert result.rms_px <= truth_rms + RMS_SLACK
     for name, est, true in zip(cam.param_names, result.camera.params, cam.params):
         assert abs(est - true) <= MAX_SIGMAS * result.stddev[name], (name, est, true, result.stddev[name])

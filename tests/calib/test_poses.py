@@ -10,8 +10,7 @@ import numpy as np
 import pytest
 
 from conica.calib.poses import pose_from_rays, poses_from_rays
-from conica.transforms import rotation_from_quaternion, quaternion_from_rotation
-                                transform)
+from conica.transforms import quaternion_from_rotation, rotation_from_quaternion, transform
 
 #: Exact rays: the DLT is exact up to floating point (a 9x9 eigenproblem).
 EXACT_TOL = 1e-9

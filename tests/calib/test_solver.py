@@ -1,4 +1,5 @@
-"""conica._core.solve_calibration: the Ceres solve of the paper's eq. 52.
+"""conica._core.solve: one Ceres solve of the paper's eq. 52 (the robust fit
+around it is tested in test_robust_fit.py and cpp/tests/calib).
 
 The data are made with the model core, no images: a 9 x 6 board of 25 mm
 squares seen from seeded poses that keep every corner valid and 10 px inside
@@ -156,20 +157,26 @@ def camera(model: str, params=None):
     return conica.MODELS[model].from_params(np.array(lens.truth if params is None else params, float), size=lens.size)
 
 
+def keys(views: Views) -> np.ndarray:
+    """Observation keys (camera, frame, target, point): one camera, one target."""
+    k = np.zeros((len(views.uv), 4), dtype=np.int32)
+    k[:, 1], k[:, 3] = views.frame_index, views.point_index
+    return k
+
+
 def solve(model: str, views: Views, params, poses, **kwargs):
+    """_core.solve's dict, with params (N,), poses (F, 7), valid (M,) and the
+    covariance of the one camera unpacked."""
     kwargs.setdefault("fixed", list(LENSES[model].fixed))
     kwargs.setdefault("threads", 1)
-    return _core.solve_calibration(
-        model,
-        np.asarray(params, float),
-        kwargs.pop("fixed"),
-        BOARD,
-        views.frame_index,
-        views.point_index,
-        views.uv,
-        poses,
-        **kwargs,
-    )
+    r = _core.solve(cameras=[camera(model, params)._impl], fixed=[kwargs.pop("fixed")],
+                    T_cam_rig=np.array([[1.0, 0, 0, 0, 0, 0, 0]]), targets=[BOARD], num_frames=len(poses),
+                    keys=keys(views), uv=views.uv, T_rig_target=np.asarray(poses, float), **kwargs)
+    r["params"] = np.asarray(r["cameras"][0].params)
+    r["poses"] = r["T_rig_target"]
+    r["valid"] = np.isfinite(r["residuals"]).all(axis=1)
+    r["covariance"], r["covariance_message"] = r["covariance"][0], r["covariance_message"][0]
+    return r
 
 
 def rms(result) -> float:
@@ -266,13 +273,6 @@ def test_fixed_parameters_keep_their_start_value_and_zero_covariance(eucm_exact)
     assert (np.diag(cov)[[0, 1, 3, 4]] > 0).all()
 
 
-def test_fix_poses_keeps_the_poses_and_fits_the_intrinsics(eucm_exact):
-    r = solve("eucm", eucm_exact, LENSES["eucm"].start, eucm_exact.poses, loss="none", fix_poses=True)
-    assert r["converged"], r["message"]
-    np.testing.assert_allclose(r["poses"], eucm_exact.poses, rtol=0, atol=1e-15)
-    np.testing.assert_allclose(r["params"], LENSES["eucm"].truth, rtol=PARAM_REL_TOL)
-
-
 def test_all_intrinsics_fixed_refits_the_poses_only(eucm_exact):
     truth = np.array(LENSES["eucm"].truth)
     r = solve("eucm", eucm_exact, truth, perturbed(eucm_exact.poses, 111), fixed=list(conica.EUCM.param_names))
@@ -310,16 +310,8 @@ def test_rank_deficiency_gives_no_covariance_and_says_why():
 
 def _valid_arguments() -> dict:
     views = make_views(camera("eucm"), 3, seed=113)
-    return dict(
-        model="eucm",
-        params=np.array(LENSES["eucm"].truth, float),
-        fixed=[],
-        board_points=BOARD,
-        frame_index=views.frame_index.copy(),
-        point_index=views.point_index.copy(),
-        uv=views.uv,
-        poses=views.poses,
-    )
+    return dict(cameras=[camera("eucm")._impl], fixed=[[]], T_cam_rig=np.array([[1.0, 0, 0, 0, 0, 0, 0]]),
+                targets=[BOARD], num_frames=3, keys=keys(views), uv=views.uv, T_rig_target=views.poses.copy())
 
 
 def _set(key, value):
@@ -330,32 +322,32 @@ def _set_item(key, index, value):
     return lambda a: a[key].__setitem__(index, value)
 
 
-BAD_INPUTS = {  # name: (edit of valid arguments, expected part of the message)
-    "unknown model": (_set("model", "eucn"), "unknown camera model 'eucn'"),
-    "parameter count": (_set("params", np.array([350.0, 350, 648, 483, 0.63])), "eucm takes 6 parameters, got 5"),
-    "outside the domain": (_set_item("params", 4, 1.5), "alpha = 1.5 must be in [0, 1]"),
-    "unknown fixed name": (_set("fixed", ["xi"]), "'xi' is not a parameter of eucm"),
-    "unknown loss": (_set("loss", "l1"), "loss must be 'none', 'huber' or 'cauchy'"),
-    "board shape": (_set("board_points", BOARD[:, :2].copy()), "board_points must have shape (P, 3), got (54, 2)"),
-    "uv shape": (lambda a: a.update(uv=a["uv"].T.copy()), "uv must have shape (M, 2), got (2, 162)"),
-    "index length": (lambda a: a.update(frame_index=a["frame_index"][:-1].copy()), "frame_index must have shape (M,)"),
-    "pose shape": (lambda a: a.update(poses=a["poses"][:, :6].copy()), "poses must have shape (F, 7)"),
-    "frame out of range": (_set_item("frame_index", 7, 3), "frame_index[7] = 3 is outside [0, 3)"),
-    "point out of range": (_set_item("point_index", 8, 54), "point_index[8] = 54 is outside [0, 54)"),
-    "frame without observations": (
-        lambda a: a.update(poses=np.vstack([a["poses"], a["poses"][:1]])),
-        "frame 3 has no observations",
-    ),
-    "not projecting at the start": (_set_item("poses", (1, 6), -1.0), "54 observations do not project validly"),
+BAD_INPUTS = {  # name: (edit of valid arguments, exception, expected part of the message)
+    "not a camera": (_set("cameras", ["eucm"]), TypeError, "expected camera model objects"),
+    "unknown fixed name": (_set("fixed", [["xi"]]), ValueError, "'xi' is not a parameter of eucm"),
+    "unknown loss": (_set("loss", "l1"), ValueError, "loss must be 'none', 'huber' or 'cauchy'"),
+    "board shape": (_set("targets", [BOARD[:, :2].copy()]), TypeError, "incompatible function arguments"),
+    "uv rows": (lambda a: a.update(uv=a["uv"][:-1].copy()), ValueError, "uv must have one row per observation key"),
+    "pose shape": (_set("T_rig_target", np.zeros((3, 6))), TypeError, "incompatible function arguments"),
+    "pose count": (_set("T_rig_target", np.zeros((2, 7))), ValueError, "one row per frame and target"),
+    "camera 0 moved": (_set("T_cam_rig", np.array([[1.0, 0, 0, 0, 0.1, 0, 0]])), ValueError,
+                       "cameras[0].T_cam_rig must be the identity"),
+    "frame out of range": (_set_item("keys", (7, 1), 3), ValueError, "observation 7: frame 3 is outside [0, 3)"),
+    "point out of range": (_set_item("keys", (8, 3), 54), ValueError, "observation 8: point 54 is outside [0, 54)"),
+    "camera out of range": (_set_item("keys", (9, 0), 1), ValueError, "observation 9: camera 1 is outside [0, 1)"),
+    "twice": (_set_item("keys", (1, 3), 0), ValueError, "sees point 0 of target 0 twice in frame 0"),
+    "used without a pose": (_set_item("T_rig_target", (1, 0), np.nan), ValueError,
+                            "is used, but its view (frame 1, target 0) has no pose"),
+    "not projecting at the start": (_set_item("T_rig_target", (1, 6), -1.0), ValueError,
+                                    "54 observations do not project validly"),
 }
 
 
 @pytest.mark.parametrize("case", list(BAD_INPUTS))
-def test_bad_input_raises_a_value_error_naming_the_problem(case):
-    edit, message = BAD_INPUTS[case]
+def test_bad_input_raises_an_error_naming_the_problem(case):
+    edit, error, message = BAD_INPUTS[case]
     arguments = _valid_arguments()
-    arguments["poses"] = arguments["poses"].copy()
     edit(arguments)
-    with pytest.raises(ValueError) as info:
-        _core.solve_calibration(**arguments)
+    with pytest.raises(error) as info:
+        _core.solve(**arguments)
     assert message in str(info.value)

@@ -11,6 +11,7 @@ from conica.transforms import pose_rotation, transform
 import pytest
 
 import conica
+from conica.errors import OutputExistsError
 from conica.synth import Lens, TruthFileError, load_truth, preset, render_dataset
 
 FRAMES = 3
@@ -93,7 +94,7 @@ def test_a_non_empty_folder_is_refused_and_kept(tmp_path):
     out = tmp_path / "busy"
     out.mkdir()
     (out / "mine.txt").write_text("precious")
-    with pytest.raises(ValueError, match="not empty"):
+    with pytest.raises(OutputExistsError, match="not empty"):
         render_dataset("pinhole", out, frames=1)
     assert [p.name for p in out.iterdir()] == ["mine.txt"]
 

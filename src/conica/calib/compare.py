@@ -8,7 +8,7 @@ model with more parameters cannot win by fitting the noise:
   k mod folds), at most one fold per frame and never fewer than 3 frames to
   fit on;
 - for each fold, the model is fitted on the other frames from their EUCM
-  seed (shared by every model: :class:`conica.calib.calibrate.Seeds`); each
+  seed (shared by every model: :class:`conica.calib.seeds.Seeds`); each
   held-out frame's pose is then initialised from its rays with the fitted
   camera (:func:`conica.calib.initial.frame_poses`) and the held-out poses
   are refined together by one solve with every intrinsic fixed;
@@ -28,7 +28,7 @@ import numpy as np
 
 from ..errors import CalibrationError
 from ..models import MODELS, model_class
-from .calibrate import Fixed, Seeds, fixed_parameters, model_fit
+from .seeds import Fixed, Seeds, fixed_parameters, model_fit
 from .fit import fit_poses
 from .initial import frame_poses
 from .observations import Observations
