@@ -45,6 +45,7 @@ import numpy as np
 
 from . import _core
 from .atomic import write_bytes_atomic
+from .errors import OutputError
 from .models import CameraModel, MODELS
 
 __all__ = ["View", "PinholeView", "CylindricalView", "EquirectView", "DEFAULT_FOV_DEG", "UndistortResult", "make_view",
@@ -333,8 +334,28 @@ class UndistortResult:
     skipped: List[Tuple[Path, str]]  #: inputs not done, with the reason
 
 
+def _refuse_inputs_as_outputs(outputs: Sequence[Path], inputs: Sequence[Path]) -> None:
+    """Raises OutputError if an output is (the same file as) an input."""
+    identity = {}
+    for p in inputs:
+        try:
+            st = p.stat()
+        except OSError:
+            continue  # a missing input is skipped later, never overwritten
+        identity[(st.st_dev, st.st_ino)] = p
+    for target in outputs:
+        try:
+            st = target.stat()
+        except OSError:
+            continue
+        if (st.st_dev, st.st_ino) in identity:
+            raise OutputError(f"{target} would be written over the input {identity[(st.st_dev, st.st_ino)]}; "
+                              "choose an output folder that holds none of the inputs")
+
+
 def undistort_files(camera: CameraModel, images: Sequence[Union[str, os.PathLike]], view: View,
-                    out_dir: Union[str, os.PathLike], force: bool = False) -> UndistortResult:
+                    out_dir: Union[str, os.PathLike], force: bool = False,
+                    camera_path: Optional[Union[str, os.PathLike]] = None) -> UndistortResult:
     """Re-renders image files of ``camera`` as ``view`` into ``out_dir``, as
     PNG files named after the inputs (``left/0001.jpg`` -> ``0001.png``).
 
@@ -345,7 +366,9 @@ def undistort_files(camera: CameraModel, images: Sequence[Union[str, os.PathLike
 
     Checks every output name before writing any: two inputs with one name,
     or (without ``force``) an existing output, raise ValueError and nothing is
-    written. Unreadable images and images of another size than the camera's
+    written. An input is never an output, even with ``force``: an output
+    that is one of ``images`` or ``camera_path`` (the file ``camera`` was
+    read from), under any name or link, raises :class:`OutputError`. Unreadable images and images of another size than the camera's
     are skipped with the reason. Each file is written atomically; a folder
     created for a run that wrote nothing is removed again.
     """
@@ -362,8 +385,10 @@ def undistort_files(camera: CameraModel, images: Sequence[Union[str, os.PathLike
         seen[target] = p
     if camera_file is not None and camera_file in seen:
         raise ValueError(f"{seen[camera_file]} would be written over the virtual camera file {camera_file}")
+    outputs = targets + ([camera_file] if camera_file else [])
+    _refuse_inputs_as_outputs(outputs, paths + ([Path(camera_path)] if camera_path is not None else []))
     if not force:
-        existing = [str(t) for t in targets + ([camera_file] if camera_file else []) if t.exists()]
+        existing = [str(t) for t in outputs if t.exists()]
         if existing:
             what = f"{existing[0]} and {len(existing) - 1} more outputs already exist" if len(existing) > 1 \
                 else f"{existing[0]} already exists"

@@ -138,3 +138,45 @@ def test_pinhole_field_of_view_of_180_is_refused(setup, capsys):
     _, camera_file, images, out = setup
     assert main(["undistort", str(camera_file), str(images[0]), "--fov", "180", "--out", str(out)]) == 2
     assert "fov_deg must be in (0, 180)" in capsys.readouterr().err
+
+
+# --- an input is never an output (issue 10, item 1) -----------------------------
+
+def test_the_input_camera_file_is_never_written_over(setup, capsys):
+    # --out is the calibration's own folder: its camera.yaml is the input.
+    _, camera_file, images, _ = setup
+    before = camera_file.read_bytes()
+    out = camera_file.parent
+    assert main(["undistort", str(camera_file), str(images[1]), "--out", str(out), "--force"]) == 2
+    err = capsys.readouterr().err
+    assert str(camera_file) in err and "input" in err
+    assert camera_file.read_bytes() == before
+    assert not (out / "b.png").exists()  # nothing written
+
+
+def test_the_input_camera_file_is_recognised_through_a_link(setup, capsys):
+    _, camera_file, images, _ = setup
+    link = camera_file.parent / "linked"
+    link.symlink_to(camera_file.parent, target_is_directory=True)
+    before = camera_file.read_bytes()
+    assert main(["undistort", str(camera_file), str(images[1]), "--out", str(link), "--force"]) == 2
+    assert "input" in capsys.readouterr().err
+    assert camera_file.read_bytes() == before
+
+
+def test_an_input_image_is_never_written_over(setup, capsys):
+    # a.png undistorted into its own folder would become a.png.
+    _, camera_file, images, _ = setup
+    before = images[0].read_bytes()
+    assert main(["undistort", str(camera_file), str(images[0]), "--to", "equirect", "--out",
+                 str(images[0].parent), "--force"]) == 2
+    err = capsys.readouterr().err
+    assert str(images[0]) in err and "input" in err
+    assert images[0].read_bytes() == before
+
+
+def test_the_help_names_every_file_written(capsys):
+    with pytest.raises(SystemExit):
+        main(["undistort", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "DIR/NAME.png" in text and "DIR/camera.yaml" in text

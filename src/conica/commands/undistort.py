@@ -25,7 +25,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         view = make_view(args.to, size, fov_deg=args.fov, focal=args.focal, yaw_deg=args.yaw,
                          pitch_deg=args.pitch, roll_deg=args.roll)
-        result = undistort_files(camera, args.images, view, args.out, force=args.force)
+        result = undistort_files(camera, args.images, view, args.out, force=args.force,
+                                 camera_path=args.camera)
     except ValueError as e:
         raise InputError(str(e)) from None
     for path, reason in result.skipped:
@@ -45,8 +46,11 @@ def register(sub) -> None:
         "undistort", help="re-render images as a virtual pinhole, cylindrical or equirectangular camera",
         description="Undistort images of a calibrated camera into a virtual camera (the paper's Fig. 8 and 9), "
                     "optionally rotated toward a region at the border. Pixels with no source are black. "
-                    "Writes DIR/NAME.png for each input NAME.*; refuses to overwrite without --force, skips "
-                    "(and names) images it cannot read, and exits non-zero if none could be done.")
+                    "Writes DIR/NAME.png for each input NAME.* and, for --to pinhole, DIR/camera.yaml (the "
+                    "virtual pinhole camera, with the view's rotation from the source camera). Refuses to "
+                    "overwrite without --force, and always refuses to write over an input (the camera file "
+                    "or an image); skips (and names) images it cannot read, and exits non-zero if none could "
+                    "be done.")
     p.add_argument("camera", help="a YAML camera file")
     p.add_argument("images", nargs="+", help="images taken by that camera")
     p.add_argument("--to", choices=("pinhole", "cylindrical", "equirect"), default="pinhole",
