@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import math
 import os
-from pathlib import Path
 from typing import Any, Union
 
 import numpy as np
@@ -25,7 +24,10 @@ import yaml
 
 from .atomic import write_text_atomic
 from .errors import CameraFileError
+from .limits import MAX_CAMERA_FILE_BYTES, MAX_IMAGE_SIDE
 from .models import MODELS, CameraModel
+from .reading import brief
+from .yaml_io import read_yaml
 
 __all__ = ["CameraFileError", "load", "save", "load_with_extra"]
 
@@ -35,22 +37,27 @@ _REQUIRED = ("model", "image_size", "params")
 
 def _number(path: PathLike, field: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise CameraFileError(path, field, f"expected a number, got {value!r}")
-    if not math.isfinite(value):
-        raise CameraFileError(path, field, f"expected a finite number, got {value!r}")
-    return float(value)
+        raise CameraFileError(path, field, f"expected a number, got {brief(value)}")
+    try:
+        number = float(value)
+    except OverflowError:
+        number = math.inf
+    if not math.isfinite(number):
+        raise CameraFileError(path, field, f"expected a finite number, got {brief(value)}")
+    return number
+
+
+def _whole(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and 0 < value <= MAX_IMAGE_SIDE
 
 
 def load_with_extra(path: PathLike):
-    """The camera in ``path`` and the file's other top-level blocks (a dict)."""
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as e:
-        raise CameraFileError(path, "", f"cannot read the file ({e.strerror})") from None
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        raise CameraFileError(path, "", f"not valid YAML ({e})") from None
+    """The camera in ``path`` and the file's other top-level blocks (a dict).
+
+    The file is read with :func:`conica.yaml_io.read_yaml`: at most
+    :data:`~conica.limits.MAX_CAMERA_FILE_BYTES`, no anchors or aliases,
+    YAML 1.2 numbers (``1e-5``)."""
+    doc = read_yaml(path, MAX_CAMERA_FILE_BYTES, lambda problem: CameraFileError(path, "", problem), "camera file")
     if not isinstance(doc, dict):
         raise CameraFileError(path, "", "expected a mapping with model, image_size and params")
     for key in _REQUIRED:
@@ -58,24 +65,25 @@ def load_with_extra(path: PathLike):
             raise CameraFileError(path, key, "missing")
 
     name = doc["model"]
-    if name not in MODELS:
-        raise CameraFileError(path, "model", f"unknown model {name!r} (known: {', '.join(MODELS)})")
+    if not isinstance(name, str) or name not in MODELS:
+        raise CameraFileError(path, "model", f"unknown model {brief(name)} (known: {', '.join(MODELS)})")
     cls = MODELS[name]
 
     size = doc["image_size"]
-    if (not isinstance(size, (list, tuple)) or len(size) != 2
-            or not all(isinstance(s, int) and not isinstance(s, bool) and s > 0 for s in size)):
-        raise CameraFileError(path, "image_size", f"expected [width, height] of whole numbers > 0, got {size!r}")
+    if not isinstance(size, (list, tuple)) or len(size) != 2 or not all(_whole(s) for s in size):
+        raise CameraFileError(path, "image_size", f"expected [width, height] of whole numbers in 1..{MAX_IMAGE_SIDE}, "
+                                                  f"got {brief(size)}")
 
     params = doc["params"]
     if not isinstance(params, dict):
-        raise CameraFileError(path, "params", f"expected a mapping of parameter name to value, got {params!r}")
+        raise CameraFileError(path, "params", f"expected a mapping of parameter name to value, got {brief(params)}")
     missing = [n for n in cls.param_names if n not in params]
     if missing:
         raise CameraFileError(path, f"params.{missing[0]}", f"missing (model {name} needs {' '.join(cls.param_names)})")
     extra = [n for n in params if n not in cls.param_names]
     if extra:
-        raise CameraFileError(path, f"params.{extra[0]}", f"not a parameter of model {name} ({' '.join(cls.param_names)})")
+        shown = extra[0] if isinstance(extra[0], str) and len(extra[0]) <= 40 else brief(extra[0])
+        raise CameraFileError(path, f"params.{shown}", f"not a parameter of model {name} ({' '.join(cls.param_names)})")
     values = [_number(path, f"params.{n}", params[n]) for n in cls.param_names]
     why = cls._core_class.check_params(np.array(values))
     if why:
