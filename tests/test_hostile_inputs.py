@@ -102,7 +102,7 @@ def test_a_huge_camera_file_is_refused_before_parsing(tmp_path):
 
 
 def test_the_error_message_of_a_huge_value_stays_short(tmp_path):
-    path = _write(tmp_path / "long.yaml", EUCM_FILE.replace("[1296, 966]", "[" + ", ".join(["1"] * 20000) + "]"))
+    path = _write(tmp_path / "long.yaml", EUCM_FILE.replace("[1296, 966]", "[" + ", ".join(["1"] * 5000) + "]"))
     err = _refused_promptly(CameraFileError, conica.load, path)
     assert err.field == "image_size" and len(str(err)) < 400
 
@@ -155,3 +155,116 @@ def test_a_device_or_fifo_as_the_camera_file_is_refused(tmp_path, special):
             print("refused:", e)
     """)
     assert rc == 0 and out.startswith("refused:") and special in out, err
+
+
+# --- boards ----------------------------------------------------------------------
+
+@pytest.mark.parametrize("cols,rows,square", [
+    (100000, 100000, 0.03), (8.9, 6, 0.03), (8, 6.0, 0.03), (True, 6, 0.03), (9, 6, float("inf")),
+    (9, 6, float("nan")), (9, 6, -0.03), (9, 6, "0.03"), (1, 6, 0.03)])
+def test_a_board_that_cannot_exist_is_refused(cols, rows, square):
+    _refused_promptly(TargetError, Checkerboard, cols, rows, square)
+
+
+def test_a_board_keeps_whole_numbers_as_python_ints():
+    board = Checkerboard(np.int64(9), np.int32(6), np.float32(0.03))
+    assert (type(board.cols), type(board.rows), type(board.square)) == (int, int, float)
+    assert board == Checkerboard(9, 6, float(np.float32(0.03)))
+
+
+@pytest.mark.parametrize("args,words", [
+    (["--cols", "100000", "--rows", "100000", "--square", "0.03"], "corners"),
+    (["--cols", "9", "--rows", "6", "--square", "inf"], "square"),
+])
+def test_the_command_refuses_such_a_board_in_one_line(tmp_path, capsys, args, words):
+    cv2.imwrite(str(tmp_path / "a.png"), np.zeros((48, 64), np.uint8))
+    start = time.perf_counter()
+    assert main(["calibrate", str(tmp_path / "a.png"), *args, "--out", str(tmp_path / "out"), "--quiet",
+                 "--no-cache"]) == 2
+    assert time.perf_counter() - start < PROMPT_S
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and words in err
+    assert not (tmp_path / "out").exists()
+
+
+# --- corner files --------------------------------------------------------------
+
+def _corners_doc(**frame) -> dict:
+    doc = {"format": "conica-corners", "version": 1, "image_size": [640, 480],
+           "board": {"type": "checkerboard", "cols": 3, "rows": 2, "square": 0.01},
+           "frames": [{"image": "a.png", "ids": [0, 1, 2], "corners_px": [[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]]}]}
+    doc["frames"][0].update(frame)
+    return doc
+
+
+def _corners_file(tmp_path: Path, doc) -> Path:
+    import json
+
+    path = tmp_path / "corners.json"
+    path.write_text(json.dumps(doc) if not isinstance(doc, str) else doc)
+    return path
+
+
+@pytest.mark.parametrize("frame,field", [
+    ({"ids": [0, 1, 2 ** 70]}, "ids"), ({"ids": [0, 1.5, 2]}, "ids"), ({"ids": [0, 1.0, 2]}, "ids"),
+    ({"ids": [0, True, 2]}, "ids"), ({"ids": ["0", "1", "2"]}, "ids"), ({"ids": 7}, "ids"),
+    ({"corners_px": [["1", "2"], [3, 4], [5, 6]]}, "corners_px"), ({"corners_px": [[1, 2], [3, 4], [5]]}, "corners_px"),
+    ({"corners_px": [[1, 2], [3, 4], [5, 10 ** 400]]}, "corners_px"), ({"image": ["a.png"]}, "image")])
+def test_a_corner_frame_with_bad_values_is_refused(tmp_path, frame, field):
+    path = _corners_file(tmp_path, _corners_doc(**frame))
+    err = _refused_promptly(CornerFileError, read_corners_json, path)
+    assert str(path) in str(err) and f"frames[0].{field}" in str(err)
+
+
+@pytest.mark.parametrize("board", [
+    {"type": "checkerboard", "cols": 8.9, "rows": 6, "square": 0.01},
+    {"type": "checkerboard", "cols": 100000, "rows": 100000, "square": 0.01},
+    {"type": "checkerboard", "cols": 3, "rows": 2, "square": "1e400"},
+    {"type": "checkerboard", "cols": 3, "rows": 2, "square": 1e400}])
+def test_a_corner_file_board_that_cannot_exist_is_refused(tmp_path, board):
+    doc = _corners_doc()
+    doc["board"] = board
+    path = _corners_file(tmp_path, doc)
+    err = _refused_promptly(CornerFileError, read_corners_json, path)
+    assert str(path) in str(err) and "board" in str(err)
+
+
+@pytest.mark.parametrize("text", ["[" * 100000 + "]" * 100000, '{"format": "conica-corners", "frames": [7]}',
+                                  '{"format": "conica-corners", "version": 1, "image_size": [640, 480], '
+                                  '"board": {"type": "checkerboard", "cols": 3, "rows": 2, "square": 0.01}, '
+                                  '"frames": [7]}'])
+def test_a_corner_file_of_the_wrong_shape_is_refused(tmp_path, text):
+    path = _corners_file(tmp_path, text)
+    assert str(path) in str(_refused_promptly(CornerFileError, read_corners_json, path))
+
+
+def test_a_non_utf8_corner_file_is_refused(tmp_path):
+    path = tmp_path / "corners.json"
+    path.write_bytes(b'{"format": "conica-corners\xff"}')
+    assert "UTF-8" in str(_refused_promptly(CornerFileError, read_corners_json, path))
+
+
+DSC = "0,3,4,10.0\nt25h7,2.0\n" + "".join(f"-1,{k % 3},{k // 3},{0.5 + k % 3},{0.5 + k // 3},0\n" for k in range(6))
+
+
+@pytest.mark.parametrize("old,new", [
+    ("0,3,4,10.0", "0,100001,100001,10.0"), ("0,3,4,10.0", "0,-3,4,10.0"), ("0,3,4,10.0", "0,3,4,inf"),
+    ("-1,1,0,", f"-1,{2 ** 70},0,"), ("-1,1,0,1.5", "-1,1,0,nan"), ("0,3,4,10.0", "0,2,2,10.0")])
+def test_a_dsc_target_that_cannot_be_a_board_is_refused(tmp_path, old, new):
+    path = tmp_path / "t.dsc"
+    assert old in DSC
+    path.write_text(DSC.replace(old, new, 1))
+    assert str(path) in str(_refused_promptly(CornerFileError, read_dsc, path))
+
+
+ORPC = "filename: a.png\nwidth: 640\nheight: 480\nnum_corners: 1\nencoding: ascii\n0,0,1,100.5,200.25\n"
+
+
+@pytest.mark.parametrize("old,new", [
+    ("filename: a.png", "filename: "), ("filename: a.png", "filename: ../x/a.png"), ("width: 640", "width: -640"),
+    ("width: 640", f"width: {2 ** 70}"), ("100.5", "nan"), ("0,0,1,", f"0,{2 ** 70},1,")])
+def test_an_orpc_file_with_bad_values_is_refused(tmp_path, old, new):
+    (tmp_path / "t.dsc").write_text(DSC)
+    path = tmp_path / "a.orpc"
+    path.write_text(ORPC.replace(old, new, 1))
+    assert str(path) in str(_refused_promptly(CornerFileError, read_corner_files, [path]))

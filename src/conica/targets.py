@@ -18,24 +18,46 @@ a detection's corner order from its reverse; when it is even they cannot.
 
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
+
+from .errors import TargetError
+from .limits import MAX_BOARD_CORNERS
+from .reading import brief
 
 __all__ = ["Checkerboard"]
 
 
 @dataclass(frozen=True)
 class Checkerboard:
+    """Raises :class:`~conica.errors.TargetError` for a board that cannot
+    exist: sides that are not whole numbers of at least 2, more than
+    :data:`~conica.limits.MAX_BOARD_CORNERS` corners, a square that is not a
+    finite length > 0."""
+
     cols: int  #: inner corners per row
     rows: int  #: inner corners per column
     square: float  #: side of a square, metres
 
     def __post_init__(self) -> None:
+        for name in ("cols", "rows"):
+            value = getattr(self, name)
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+                raise TargetError(f"a checkerboard's {name} must be a whole number, got {brief(value)}")
+            object.__setattr__(self, name, int(value))
         if self.cols < 2 or self.rows < 2:
-            raise ValueError(f"a checkerboard needs at least 2 x 2 inner corners, got {self.cols} x {self.rows}")
-        if not self.square > 0:
-            raise ValueError(f"square must be > 0 metres, got {self.square}")
+            raise TargetError(f"a checkerboard needs at least 2 x 2 inner corners, got {self.cols} x {self.rows}")
+        if self.cols * self.rows > MAX_BOARD_CORNERS:
+            raise TargetError(f"a checkerboard of {self.cols} x {self.rows} inner corners has more than "
+                              f"{MAX_BOARD_CORNERS} corners")
+        square = self.square
+        if isinstance(square, (bool, np.bool_)) or not isinstance(square, numbers.Real) \
+                or not (math.isfinite(square) and square > 0):
+            raise TargetError(f"a checkerboard's square must be a finite length > 0 metres, got {brief(square)}")
+        object.__setattr__(self, "square", float(square))
 
     @property
     def kind(self) -> str:

@@ -99,7 +99,7 @@ def test_json_round_trip_is_exact(tmp_path):
     (lambda d: d.pop("image_size"), "field 'image_size'"),
     (lambda d: d["board"].pop("square"), "field 'board.square': missing"),
     (lambda d: d["frames"][1].update(ids=[0, 5, 12]), r"field 'frames\[1\].ids': ids must be distinct and in 0..11"),
-    (lambda d: d["frames"][0].update(corners_px=[[1, 2]]), r"field 'frames\[0\]': 12 ids need corners_px"),
+    (lambda d: d["frames"][0].update(corners_px=[[1, 2]]), r"field 'frames\[0\].corners_px': 12 ids need 12 pairs"),
     (lambda d: d.update(format="other"), "field 'format'"),
 ])
 def test_json_errors_name_the_file_and_field(tmp_path, edit, message):

@@ -33,7 +33,9 @@ from typing import Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from ..atomic import write_text_atomic
-from ..errors import CornerFileError
+from ..errors import CornerFileError, TargetError
+from ..limits import MAX_BOARD_CORNERS, MAX_CORNER_FILE_BYTES, MAX_IMAGE_SIDE
+from ..reading import brief, read_text
 from ..targets import Checkerboard
 from .observations import Frame, Observations
 
@@ -47,31 +49,69 @@ _GRID_TOLERANCE = 1e-4
 _DSC_SEARCH_LEVELS = 3
 
 
+def _file_error(path: PathLike):
+    return lambda problem: CornerFileError(f"{path}: {problem}")
+
+
+def _image_size_ok(size) -> bool:
+    return (isinstance(size, list) and len(size) == 2
+            and all(type(s) is int and 0 < s <= MAX_IMAGE_SIDE for s in size))
+
+
 def _board_from_dict(path: PathLike, doc) -> Checkerboard:
     if not isinstance(doc, dict) or doc.get("type") != "checkerboard":
-        raise CornerFileError(f"{path}: field 'board': expected {{\"type\": \"checkerboard\", ...}}, got {doc!r}")
+        raise CornerFileError(f"{path}: field 'board': expected {{\"type\": \"checkerboard\", ...}}, got {brief(doc)}")
+    missing = [k for k in ("cols", "rows", "square") if k not in doc]
+    if missing:
+        raise CornerFileError(f"{path}: field 'board.{missing[0]}': missing")
     try:
-        return Checkerboard(int(doc["cols"]), int(doc["rows"]), float(doc["square"]))
-    except KeyError as e:
-        raise CornerFileError(f"{path}: field 'board.{e.args[0]}': missing") from None
-    except (TypeError, ValueError) as e:
+        return Checkerboard(doc["cols"], doc["rows"], doc["square"])
+    except TargetError as e:
         raise CornerFileError(f"{path}: field 'board': {e}") from None
 
 
-def read_corners_json(path: PathLike) -> Observations:
-    """The observations in a conica corners file."""
+def _ids(where: str, value, board: Checkerboard) -> np.ndarray:
+    # Checked in Python: numpy would truncate 1.5, take True as 1 and overflow at 2**63.
+    if not isinstance(value, list) or not all(type(v) is int for v in value):
+        raise CornerFileError(f"{where}.ids': expected a list of whole numbers, got {brief(value)}")
+    if value and (min(value) < 0 or max(value) >= board.num_points):
+        raise CornerFileError(f"{where}.ids': ids must be distinct and in 0..{board.num_points - 1}")
+    ids = np.array(value, dtype=np.int64)
+    if np.unique(ids).size != ids.size:
+        raise CornerFileError(f"{where}.ids': ids must be distinct and in 0..{board.num_points - 1}")
+    return ids
+
+
+def _corners_px(where: str, value, count: int) -> np.ndarray:
     try:
-        doc = json.loads(Path(path).read_text(encoding="utf-8"))
-    except OSError as e:
-        raise CornerFileError(f"{path}: cannot read the file ({e.strerror})") from None
+        uv = np.asarray(value) if isinstance(value, list) else None
+    except ValueError:  # ragged
+        uv = None
+    if uv is None or not (uv.shape == (count, 2) and (count == 0 or uv.dtype.kind in "iuf")):
+        raise CornerFileError(f"{where}.corners_px': {count} ids need {count} pairs of numbers [u, v], "
+                              f"got {brief(value)}")
+    uv = uv.astype(np.float64).reshape(count, 2)
+    if not np.isfinite(uv).all():
+        raise CornerFileError(f"{where}.corners_px': not all finite")
+    return uv
+
+
+def read_corners_json(path: PathLike) -> Observations:
+    """The observations in a conica corners file (at most
+    :data:`~conica.limits.MAX_CORNER_FILE_BYTES`)."""
+    text = read_text(path, MAX_CORNER_FILE_BYTES, _file_error(path), "corner file")
+    try:
+        doc = json.loads(text)
+    except RecursionError:
+        raise CornerFileError(f"{path}: nested too deeply to be a corner file") from None
     except ValueError as e:
         raise CornerFileError(f"{path}: not valid JSON ({e})") from None
     if not isinstance(doc, dict) or doc.get("format") != "conica-corners":
         raise CornerFileError(f"{path}: field 'format': expected \"conica-corners\"")
     size = doc.get("image_size")
-    if (not isinstance(size, list) or len(size) != 2
-            or not all(isinstance(s, int) and not isinstance(s, bool) and s > 0 for s in size)):
-        raise CornerFileError(f"{path}: field 'image_size': expected [width, height] of whole numbers > 0, got {size!r}")
+    if not _image_size_ok(size):
+        raise CornerFileError(f"{path}: field 'image_size': expected [width, height] of whole numbers in "
+                              f"1..{MAX_IMAGE_SIDE}, got {brief(size)}")
     board = _board_from_dict(path, doc.get("board"))
     frames_doc = doc.get("frames")
     if not isinstance(frames_doc, list):
@@ -79,21 +119,16 @@ def read_corners_json(path: PathLike) -> Observations:
     frames = []
     for k, f in enumerate(frames_doc):
         where = f"{path}: field 'frames[{k}]"
-        try:
-            ids = np.asarray(f["ids"], dtype=np.int64)
-            uv = np.asarray(f["corners_px"], dtype=np.float64)
-            name = str(f.get("image", f"frame {k}"))
-        except KeyError as e:
-            raise CornerFileError(f"{where}.{e.args[0]}': missing") from None
-        except (TypeError, ValueError) as e:
-            raise CornerFileError(f"{where}': {e}") from None
-        if ids.ndim != 1 or uv.shape != (ids.size, 2):
-            raise CornerFileError(f"{where}': {ids.size} ids need corners_px of shape ({ids.size}, 2), got {uv.shape}")
-        if ids.size and (ids.min() < 0 or ids.max() >= board.num_points or np.unique(ids).size != ids.size):
-            raise CornerFileError(f"{where}.ids': ids must be distinct and in 0..{board.num_points - 1}")
-        if not np.isfinite(uv).all():
-            raise CornerFileError(f"{where}.corners_px': not all finite")
-        frames.append(Frame(name, ids, uv))
+        if not isinstance(f, dict):
+            raise CornerFileError(f"{where}': expected a mapping with ids and corners_px, got {brief(f)}")
+        missing = [key for key in ("ids", "corners_px") if key not in f]
+        if missing:
+            raise CornerFileError(f"{where}.{missing[0]}': missing")
+        name = f.get("image", f"frame {k}")
+        if not isinstance(name, str):
+            raise CornerFileError(f"{where}.image': expected a file name, got {brief(name)}")
+        ids = _ids(where, f["ids"], board)
+        frames.append(Frame(name, ids, _corners_px(where, f["corners_px"], ids.size)))
     return Observations((size[0], size[1]), board, frames)
 
 
@@ -106,21 +141,30 @@ def write_corners_json(observations: Observations, path: PathLike) -> None:
     write_text_atomic(path, json.dumps(doc, indent=1))
 
 
+def _finite(text: str) -> float:
+    value = float(text)
+    if not np.isfinite(value):
+        raise ValueError(f"{text} is not a finite number")
+    return value
+
+
 def read_dsc(path: PathLike) -> Tuple[Checkerboard, Dict[int, int]]:
     """The board of a single-board rectangular BabelCalib ``.dsc`` target,
     and the map from its point index to the board id."""
-    try:
-        lines = [ln.strip() for ln in Path(path).read_text(encoding="utf-8").splitlines() if ln.strip()]
-    except OSError as e:
-        raise CornerFileError(f"{path}: cannot read the file ({e.strerror})") from None
+    text = read_text(path, MAX_CORNER_FILE_BYTES, _file_error(path), ".dsc target file")
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
     try:
         _board, rows1, cols1, feature_mm = lines[0].split(",")
-        n = (int(rows1) - 1) * (int(cols1) - 1)
-        square = float(feature_mm) / 1000.0
+        rows1, cols1 = int(rows1), int(cols1)
+        square = _finite(feature_mm) / 1000.0
     except (IndexError, ValueError):
         raise CornerFileError(f"{path}: line 1: expected 'board,rows+1,cols+1,feature_mm'") from None
-    if int(cols1) == 0:
+    if cols1 == 0:
         raise CornerFileError(f"{path}: line 1: a triangular (Deltille) board; only rectangular grids are supported")
+    n = (rows1 - 1) * (cols1 - 1)
+    if rows1 < 2 or cols1 < 2 or n > MAX_BOARD_CORNERS or not square > 0:
+        raise CornerFileError(f"{path}: line 1: a board of {rows1 - 1} x {cols1 - 1} points with "
+                              f"{feature_mm} mm squares cannot exist (at most {MAX_BOARD_CORNERS} points)")
     if len(lines) < 2 + n:
         raise CornerFileError(f"{path}: {len(lines) - 2} point lines, the board in line 1 needs {n}")
     if len(lines) > 2 + n:
@@ -131,9 +175,10 @@ def read_dsc(path: PathLike) -> Tuple[Checkerboard, Dict[int, int]]:
         try:
             _, i, j, x, y, _z = line.split(",")
             nodes[k] = int(i), int(j)
-            xy[k] = float(x) / 100.0, float(y) / 100.0  # centimetres
-        except ValueError:
-            raise CornerFileError(f"{path}: line {k + 3}: expected 'tag,i,j,x,y,z', got {line!r}") from None
+            xy[k] = _finite(x) / 100.0, _finite(y) / 100.0  # centimetres
+        except (ValueError, OverflowError):
+            raise CornerFileError(f"{path}: line {k + 3}: expected 'tag,i,j,x,y,z' with whole i, j and finite "
+                                  f"x, y, got {brief(line)}") from None
     origin = xy - nodes * square
     if np.abs(origin - origin[0]).max() > _GRID_TOLERANCE * square:
         raise CornerFileError(f"{path}: the points are not a regular grid of {square * 1000:g} mm squares")
@@ -141,7 +186,11 @@ def read_dsc(path: PathLike) -> Tuple[Checkerboard, Dict[int, int]]:
     ids = nodes[:, 1] * cols + nodes[:, 0]
     if nodes.min() < 0 or cols * rows != n or np.unique(ids).size != n:
         raise CornerFileError(f"{path}: the node indices (i, j) do not cover a {n}-point grid once each")
-    return Checkerboard(cols, rows, square), {k: int(v) for k, v in enumerate(ids)}
+    try:
+        board = Checkerboard(cols, rows, square)
+    except TargetError as e:
+        raise CornerFileError(f"{path}: {e}") from None
+    return board, {k: int(v) for k, v in enumerate(ids)}
 
 
 def find_dsc(orpc: Path) -> Optional[Path]:
@@ -158,21 +207,23 @@ def find_dsc(orpc: Path) -> Optional[Path]:
 
 
 def _read_orpc(path: Path, id_of_point: Dict[int, int]) -> Tuple[Frame, Tuple[int, int]]:
-    try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except OSError as e:
-        raise CornerFileError(f"{path}: cannot read the file ({e.strerror})") from None
+    lines = read_text(path, MAX_CORNER_FILE_BYTES, _file_error(path), ".orpc corner file").splitlines()
     header = {}
     for k, line in enumerate(lines[:5]):
         key, sep, value = line.partition(":")
         if not sep:
-            raise CornerFileError(f"{path}: line {k + 1}: expected 'key: value', got {line!r}")
+            raise CornerFileError(f"{path}: line {k + 1}: expected 'key: value', got {brief(line)}")
         header[key.strip()] = value.strip()
     try:
         size = (int(header["width"]), int(header["height"]))
         count = int(header["num_corners"])
     except (KeyError, ValueError):
         raise CornerFileError(f"{path}: header: needs whole-number width, height and num_corners") from None
+    if not all(0 < s <= MAX_IMAGE_SIDE for s in size):
+        raise CornerFileError(f"{path}: header: width and height must be in 1..{MAX_IMAGE_SIDE}, got {size}")
+    image = header.get("filename", path.name)
+    if image in ("", ".", "..") or Path(image).name != image:
+        raise CornerFileError(f"{path}: header: filename must be the image's file name, got {brief(image)}")
     rows = [ln for ln in lines[5:] if ln.strip()]
     if len(rows) != count:
         raise CornerFileError(f"{path}: header says {count} corners, found {len(rows)} lines")
@@ -181,14 +232,14 @@ def _read_orpc(path: Path, id_of_point: Dict[int, int]) -> Tuple[Frame, Tuple[in
         try:
             board, point, _flag, u, v = line.split(",")
             board_i, point_i = int(board), int(point)
-            uv.append((float(u), float(v)))
+            uv.append((_finite(u), _finite(v)))
         except ValueError:
-            raise CornerFileError(f"{path}: line {k + 6}: expected 'board,point,flag,u,v', got {line!r}") from None
+            raise CornerFileError(f"{path}: line {k + 6}: expected 'board,point,flag,u,v' with finite u, v, "
+                                  f"got {brief(line)}") from None
         if board_i != 0 or point_i not in id_of_point:
             raise CornerFileError(f"{path}: line {k + 6}: board {board_i} point {point_i} is not in the target")
         ids.append(id_of_point[point_i])
-    name = str(path.with_name(header.get("filename", path.name)))
-    return Frame(name, np.array(ids, dtype=np.int64), np.array(uv).reshape(-1, 2)), size
+    return Frame(str(path.with_name(image)), np.array(ids, dtype=np.int64), np.array(uv).reshape(-1, 2)), size
 
 
 def read_corner_files(paths: Sequence[PathLike], dsc: Optional[PathLike] = None) -> Observations:
