@@ -1,19 +1,11 @@
-"""Inputs built to hurt (issue 10, items 8 and 9): each ends in the library's
-own named error within a second, with nothing left behind, or, where the
-input is legitimate after all, is read correctly.
-
-Cases whose old behaviour was to read without end (``/dev/zero``) or to block
-(a FIFO) run in a child process with a memory limit and a timeout, so a
-regression fails the test instead of the machine.
-"""
+"""Inputs built to hurt (issue 10, items 8 and 9): camera files, boards,
+corner files and virtual views. Each ends in the library's own named error
+within a second, with nothing left behind, or, where the input is legitimate
+after all, is read correctly. Images: tests/calib/test_hostile_images.py."""
 
 from __future__ import annotations
 
 import os
-import resource
-import subprocess
-import sys
-import textwrap
 import time
 from pathlib import Path
 
@@ -25,13 +17,8 @@ import conica
 from conica import Checkerboard
 from conica.calib.corners_io import read_corner_files, read_corners_json, read_dsc
 from conica.cli import main
-from conica.errors import CameraFileError, ConicaError, CornerFileError, InputError, TargetError
-
-#: "within a second": the bound every refusal here must meet.
-PROMPT_S = 1.0
-#: Address space of a child process: enough to import conica, far less than
-#: an unbounded read would take.
-CHILD_ADDRESS_SPACE = 3 << 30
+from conica.errors import CameraFileError, CornerFileError, InputError, TargetError
+from hostile import PROMPT_S, refused_promptly, run_child
 
 EUCM_FILE = """\
 model: eucm
@@ -51,30 +38,6 @@ def _write(path: Path, text: str) -> Path:
     return path
 
 
-def _refused_promptly(error_type, call, *args):
-    """The error ``call(*args)`` raises, checked to be ``error_type`` and prompt."""
-    start = time.perf_counter()
-    with pytest.raises(error_type) as e:
-        call(*args)
-    assert time.perf_counter() - start < PROMPT_S
-    return e.value
-
-
-def _run_child(code: str, timeout: float = 20.0):
-    """``(returncode, stdout, stderr, seconds)`` of ``python -c code`` with a
-    bounded address space; a child that outlives ``timeout`` is killed."""
-    def limit():
-        resource.setrlimit(resource.RLIMIT_AS, (CHILD_ADDRESS_SPACE, CHILD_ADDRESS_SPACE))
-
-    start = time.perf_counter()
-    try:
-        done = subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True,
-                              timeout=timeout, preexec_fn=limit)
-    except subprocess.TimeoutExpired:
-        pytest.fail(f"the child process was still running after {timeout} s")
-    return done.returncode, done.stdout, done.stderr, time.perf_counter() - start
-
-
 # --- camera files ------------------------------------------------------------------
 
 def test_a_yaml_alias_bomb_as_params_is_refused(tmp_path):
@@ -83,7 +46,7 @@ def test_a_yaml_alias_bomb_as_params_is_refused(tmp_path):
     lines += [f"a{k}: &a{k} [" + ", ".join([f"*a{k - 1}"] * 10) + "]" for k in range(1, 9)]
     path = _write(tmp_path / "bomb.yaml", "model: eucm\nimage_size: [640, 480]\nbomb:\n"
                   + "".join(f"  {line}\n" for line in lines) + "params: *a8\n")
-    rc, out, err, seconds = _run_child(f"""
+    rc, out, err, seconds = run_child(f"""
         import conica
         try:
             conica.load({str(path)!r})
@@ -97,13 +60,13 @@ def test_a_yaml_alias_bomb_as_params_is_refused(tmp_path):
 def test_a_huge_camera_file_is_refused_before_parsing(tmp_path):
     # A valid camera followed by 8 MiB of notes: the old reader parsed all of it (about 1 s a MiB).
     path = _write(tmp_path / "big.yaml", EUCM_FILE + "notes:\n" + "  - 1.0\n" * (1 << 20))
-    err = _refused_promptly(CameraFileError, conica.load, path)
+    err = refused_promptly(CameraFileError, conica.load, path)
     assert str(path) in str(err) and "bytes" in str(err)
 
 
 def test_the_error_message_of_a_huge_value_stays_short(tmp_path):
     path = _write(tmp_path / "long.yaml", EUCM_FILE.replace("[1296, 966]", "[" + ", ".join(["1"] * 5000) + "]"))
-    err = _refused_promptly(CameraFileError, conica.load, path)
+    err = refused_promptly(CameraFileError, conica.load, path)
     assert err.field == "image_size" and len(str(err)) < 400
 
 
@@ -120,26 +83,26 @@ def test_a_jpeg_as_the_camera_file_is_refused(tmp_path):
     ok, jpeg = cv2.imencode(".jpg", np.full((32, 32, 3), 90, np.uint8))
     path = tmp_path / "photo.yaml"
     path.write_bytes(jpeg.tobytes())
-    err = _refused_promptly(CameraFileError, conica.load, path)
+    err = refused_promptly(CameraFileError, conica.load, path)
     assert str(path) in str(err) and "UTF-8" in str(err)
 
 
 @pytest.mark.parametrize("value", ["[eucm]", "{name: eucm}", "3"])
 def test_a_model_that_is_not_a_name_is_refused(tmp_path, value):
     path = _write(tmp_path / "cam.yaml", EUCM_FILE.replace("model: eucm", f"model: {value}"))
-    err = _refused_promptly(CameraFileError, conica.load, path)
+    err = refused_promptly(CameraFileError, conica.load, path)
     assert err.field == "model"
 
 
 def test_deeply_nested_yaml_is_refused(tmp_path):
     path = _write(tmp_path / "deep.yaml", EUCM_FILE + "notes: " + "[" * 5000 + "]" * 5000 + "\n")
-    err = _refused_promptly(CameraFileError, conica.load, path)
+    err = refused_promptly(CameraFileError, conica.load, path)
     assert str(path) in str(err) and "nested" in str(err)
 
 
 def test_an_image_size_beyond_any_image_is_refused(tmp_path):
     path = _write(tmp_path / "cam.yaml", EUCM_FILE.replace("[1296, 966]", f"[{2 ** 70}, 966]"))
-    assert _refused_promptly(CameraFileError, conica.load, path).field == "image_size"
+    assert refused_promptly(CameraFileError, conica.load, path).field == "image_size"
 
 
 @pytest.mark.parametrize("special", ["/dev/zero", "fifo"])
@@ -147,7 +110,7 @@ def test_a_device_or_fifo_as_the_camera_file_is_refused(tmp_path, special):
     if special == "fifo":
         special = str(tmp_path / "camera.yaml")
         os.mkfifo(special)
-    rc, out, err, seconds = _run_child(f"""
+    rc, out, err, seconds = run_child(f"""
         import conica
         try:
             conica.load({special!r})
@@ -163,7 +126,7 @@ def test_a_device_or_fifo_as_the_camera_file_is_refused(tmp_path, special):
     (100000, 100000, 0.03), (8.9, 6, 0.03), (8, 6.0, 0.03), (True, 6, 0.03), (9, 6, float("inf")),
     (9, 6, float("nan")), (9, 6, -0.03), (9, 6, "0.03"), (1, 6, 0.03)])
 def test_a_board_that_cannot_exist_is_refused(cols, rows, square):
-    _refused_promptly(TargetError, Checkerboard, cols, rows, square)
+    refused_promptly(TargetError, Checkerboard, cols, rows, square)
 
 
 def test_a_board_keeps_whole_numbers_as_python_ints():
@@ -212,7 +175,7 @@ def _corners_file(tmp_path: Path, doc) -> Path:
     ({"corners_px": [[1, 2], [3, 4], [5, 10 ** 400]]}, "corners_px"), ({"image": ["a.png"]}, "image")])
 def test_a_corner_frame_with_bad_values_is_refused(tmp_path, frame, field):
     path = _corners_file(tmp_path, _corners_doc(**frame))
-    err = _refused_promptly(CornerFileError, read_corners_json, path)
+    err = refused_promptly(CornerFileError, read_corners_json, path)
     assert str(path) in str(err) and f"frames[0].{field}" in str(err)
 
 
@@ -225,7 +188,7 @@ def test_a_corner_file_board_that_cannot_exist_is_refused(tmp_path, board):
     doc = _corners_doc()
     doc["board"] = board
     path = _corners_file(tmp_path, doc)
-    err = _refused_promptly(CornerFileError, read_corners_json, path)
+    err = refused_promptly(CornerFileError, read_corners_json, path)
     assert str(path) in str(err) and "board" in str(err)
 
 
@@ -235,13 +198,13 @@ def test_a_corner_file_board_that_cannot_exist_is_refused(tmp_path, board):
                                   '"frames": [7]}'])
 def test_a_corner_file_of_the_wrong_shape_is_refused(tmp_path, text):
     path = _corners_file(tmp_path, text)
-    assert str(path) in str(_refused_promptly(CornerFileError, read_corners_json, path))
+    assert str(path) in str(refused_promptly(CornerFileError, read_corners_json, path))
 
 
 def test_a_non_utf8_corner_file_is_refused(tmp_path):
     path = tmp_path / "corners.json"
     path.write_bytes(b'{"format": "conica-corners\xff"}')
-    assert "UTF-8" in str(_refused_promptly(CornerFileError, read_corners_json, path))
+    assert "UTF-8" in str(refused_promptly(CornerFileError, read_corners_json, path))
 
 
 DSC = "0,3,4,10.0\nt25h7,2.0\n" + "".join(f"-1,{k % 3},{k // 3},{0.5 + k % 3},{0.5 + k // 3},0\n" for k in range(6))
@@ -254,7 +217,7 @@ def test_a_dsc_target_that_cannot_be_a_board_is_refused(tmp_path, old, new):
     path = tmp_path / "t.dsc"
     assert old in DSC
     path.write_text(DSC.replace(old, new, 1))
-    assert str(path) in str(_refused_promptly(CornerFileError, read_dsc, path))
+    assert str(path) in str(refused_promptly(CornerFileError, read_dsc, path))
 
 
 ORPC = "filename: a.png\nwidth: 640\nheight: 480\nnum_corners: 1\nencoding: ascii\n0,0,1,100.5,200.25\n"
@@ -267,4 +230,50 @@ def test_an_orpc_file_with_bad_values_is_refused(tmp_path, old, new):
     (tmp_path / "t.dsc").write_text(DSC)
     path = tmp_path / "a.orpc"
     path.write_text(ORPC.replace(old, new, 1))
-    assert str(path) in str(_refused_promptly(CornerFileError, read_corner_files, [path]))
+    assert str(path) in str(refused_promptly(CornerFileError, read_corner_files, [path]))
+
+
+# --- virtual views ---------------------------------------------------------------
+
+@pytest.fixture
+def undistort_setup(tmp_path):
+    camera = conica.EUCM(fu=120.0, fv=120.0, u0=79.5, v0=59.5, alpha=0.6, beta=1.0, size=(160, 120))
+    camera_file = tmp_path / "camera.yaml"
+    camera.save(camera_file)
+    image = tmp_path / "a.png"
+    cv2.imwrite(str(image), np.zeros((120, 160), np.uint8))
+    return camera_file, image, tmp_path / "out"
+
+
+def test_an_output_size_beyond_any_view_is_refused_leaving_nothing(undistort_setup, capsys):
+    camera_file, image, out = undistort_setup
+    start = time.perf_counter()
+    assert main(["undistort", str(camera_file), str(image), "--size", "100000x100000", "--out", str(out)]) == 2
+    assert time.perf_counter() - start < PROMPT_S
+    assert "100000" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_a_camera_size_beyond_any_view_is_refused_leaving_nothing(undistort_setup, capsys):
+    camera_file, image, out = undistort_setup
+    camera_file.write_text(camera_file.read_text().replace("[160, 120]", "[100000, 100000]"))
+    start = time.perf_counter()
+    assert main(["undistort", str(camera_file), str(image), "--out", str(out)]) == 2
+    assert time.perf_counter() - start < PROMPT_S
+    assert "100000" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_maps_larger_than_the_free_memory_are_refused(undistort_setup, monkeypatch):
+    from conica import rectify
+
+    monkeypatch.setattr(rectify, "available_memory", lambda: 1 << 20)
+    camera = conica.load(undistort_setup[0])
+    with pytest.raises(InputError, match="memory"):
+        rectify.rectify_maps(camera, rectify.PinholeView(size=(1000, 1000), fov_deg=90))
+
+
+def test_dev_zero_as_an_image_to_undistort_is_skipped_with_the_reason(undistort_setup, capsys):
+    camera_file, image, out = undistort_setup
+    assert main(["undistort", str(camera_file), "/dev/zero", str(image), "--out", str(out)]) == 0
+    assert "skipping /dev/zero: cannot read the file: it is a character device" in capsys.readouterr().err

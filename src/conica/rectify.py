@@ -45,7 +45,9 @@ import numpy as np
 
 from . import _core
 from .atomic import write_bytes_atomic
-from .errors import OutputError
+from .errors import ImageReadError, InputError, OutputError
+from .limits import MAX_IMAGE_FILE_BYTES, MAX_VIEW_SIDE, available_memory
+from .reading import read_bytes
 from .models import CameraModel, MODELS
 
 __all__ = ["View", "PinholeView", "CylindricalView", "EquirectView", "DEFAULT_FOV_DEG", "UndistortResult", "make_view",
@@ -56,6 +58,9 @@ def _size(size: Sequence[int]) -> Tuple[int, int]:
     dims = tuple(size)
     if len(dims) != 2 or any(int(d) != d or d <= 0 for d in dims):
         raise ValueError(f"size must be (width, height), two whole numbers > 0, got {size!r}")
+    if max(dims) > MAX_VIEW_SIDE:
+        raise InputError(f"a view of {int(dims[0])}x{int(dims[1])} pixels is larger than OpenCV can remap "
+                         f"({MAX_VIEW_SIDE} pixels a side at most)")
     return int(dims[0]), int(dims[1])
 
 
@@ -218,6 +223,10 @@ class EquirectView(View):
         super().__init__(dims, f, f, center, yaw_deg, pitch_deg, roll_deg)
 
 
+#: map_x and map_y (float32) and the mask (one byte).
+_MAP_BYTES_PER_PIXEL = 9
+
+
 def _require_view(view: Any) -> View:
     if not isinstance(view, View):
         raise TypeError(f"view must be a PinholeView, CylindricalView or EquirectView, got {type(view).__name__}")
@@ -233,7 +242,8 @@ def rectify_maps(camera: CameraModel, view: View,
     mask, True where the view pixel has a source pixel (a valid projection
     inside ``[0, w - 1] x [0, h - 1]`` of the camera's image, where bilinear
     interpolation reads only image pixels). ``num_threads`` defaults to the
-    number of cores.
+    number of cores. Maps larger than the memory free raise
+    :class:`~conica.errors.InputError` before anything is allocated.
     """
     if not isinstance(camera, CameraModel):
         raise TypeError(f"camera must be a conica camera, got {type(camera).__name__}")
@@ -244,6 +254,10 @@ def rectify_maps(camera: CameraModel, view: View,
     if threads < 1:
         raise ValueError(f"num_threads must be >= 1, got {num_threads}")
     w, h = view.size
+    need, free = w * h * _MAP_BYTES_PER_PIXEL, available_memory()
+    if free is not None and need > free:
+        raise InputError(f"the maps of a {w}x{h} view need {need / 2 ** 30:.1f} GiB, more than the "
+                         f"{free / 2 ** 30:.1f} GiB of memory free")
     map_x = np.empty((h, w), dtype=np.float32)
     map_y = np.empty((h, w), dtype=np.float32)
     mask = np.empty((h, w), dtype=np.uint8)
@@ -368,9 +382,12 @@ def undistort_files(camera: CameraModel, images: Sequence[Union[str, os.PathLike
     or (without ``force``) an existing output, raise ValueError and nothing is
     written. An input is never an output, even with ``force``: an output
     that is one of ``images`` or ``camera_path`` (the file ``camera`` was
-    read from), under any name or link, raises :class:`OutputError`. Unreadable images and images of another size than the camera's
-    are skipped with the reason. Each file is written atomically; a folder
-    created for a run that wrote nothing is removed again.
+    read from), under any name or link, raises :class:`OutputError`.
+    Unreadable images (and devices, FIFOs) and images of another size than
+    the camera's are skipped with the reason. The maps are made before the
+    folder, so a view too large for the memory leaves nothing behind. Each
+    file is written atomically; a folder created for a run that wrote
+    nothing is removed again, whatever ended the run.
     """
     import cv2
 
@@ -395,31 +412,38 @@ def undistort_files(camera: CameraModel, images: Sequence[Union[str, os.PathLike
             raise ValueError(f"{what}; pass force=True (--force) to overwrite")
     if out.exists() and not out.is_dir():
         raise ValueError(f"{out} exists and is not a folder")
+    maps = rectify_maps(camera, view)[:2]  # before the folder: a view too large leaves nothing behind
     created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
-    maps = rectify_maps(camera, view)[:2]
     result = UndistortResult([], [])
-    for p, target in zip(paths, targets):
-        if not p.is_file():
-            result.skipped.append((p, "no such file"))
-            continue
-        image = cv2.imread(str(p), cv2.IMREAD_UNCHANGED)
-        if image is None:
-            result.skipped.append((p, "cannot read the image (missing, or not an image format OpenCV reads)"))
-            continue
-        if (image.shape[1], image.shape[0]) != tuple(camera.size):
-            result.skipped.append((p, f"the image is {image.shape[1]}x{image.shape[0]}, the camera's size is "
-                                      f"{camera.size[0]}x{camera.size[1]}"))
-            continue
-        ok, encoded = cv2.imencode(".png", rectify_image(image, camera, view, maps=maps))
-        if not ok:
-            result.skipped.append((p, "OpenCV could not encode the result as PNG"))
-            continue
-        write_bytes_atomic(target, encoded.tobytes())
-        result.written.append(target)
-    if created and not result.written:
-        out.rmdir()  # leave no trace of a run that did nothing
-    elif result.written and camera_file is not None:
+    try:
+        for p, target in zip(paths, targets):
+            if not p.exists():
+                result.skipped.append((p, "no such file"))
+                continue
+            try:
+                data = np.frombuffer(read_bytes(p, MAX_IMAGE_FILE_BYTES, ImageReadError, "image file"), np.uint8)
+            except ImageReadError as e:
+                result.skipped.append((p, str(e)))
+                continue
+            image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
+            if image is None:
+                result.skipped.append((p, "cannot read the image (not an image format OpenCV reads)"))
+                continue
+            if (image.shape[1], image.shape[0]) != tuple(camera.size):
+                result.skipped.append((p, f"the image is {image.shape[1]}x{image.shape[0]}, the camera's size is "
+                                          f"{camera.size[0]}x{camera.size[1]}"))
+                continue
+            ok, encoded = cv2.imencode(".png", rectify_image(image, camera, view, maps=maps))
+            if not ok:
+                result.skipped.append((p, "OpenCV could not encode the result as PNG"))
+                continue
+            write_bytes_atomic(target, encoded.tobytes())
+            result.written.append(target)
+    finally:
+        if created and not result.written:
+            out.rmdir()  # leave no trace of a run that did nothing
+    if result.written and camera_file is not None:
         view.as_camera().save(camera_file, virtual_view={
             "source_model": camera.model,
             "R_source_from_virtual": view.R_source_from_virtual.tolist(),

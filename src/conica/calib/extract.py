@@ -27,7 +27,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 from ..targets import Checkerboard
 from .cache import DetectionCache
 from .detect import Detection, detect_checkerboard
-from .images import ImageReadError, decode_gray
+from .images import ImageReadError, decode_gray, read_image_bytes
 from .observations import Frame, Observations
 from .progress import Progress
 
@@ -85,9 +85,9 @@ def extract_corners(images: Sequence[Path], board: Checkerboard, *, jobs: Option
     for path in images:
         name = str(path)
         try:
-            data = Path(path).read_bytes()
-        except OSError as e:
-            skipped[name] = f"cannot read the file ({e.strerror})"
+            data = read_image_bytes(path)
+        except ImageReadError as e:
+            skipped[name] = str(e)
             continue
         key = DetectionCache.key(data, board)
         keys.append((name, key))

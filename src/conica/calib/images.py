@@ -16,10 +16,12 @@ from typing import List, Sequence, Tuple, Union
 import cv2
 import numpy as np
 
-from ..errors import ImageReadError
+from ..errors import ImageReadError, InputError
+from ..limits import MAX_IMAGE_FILE_BYTES
+from ..reading import read_bytes
 from .corners_io import CORNER_SUFFIXES
 
-__all__ = ["IMAGE_SUFFIXES", "ImageReadError", "decode_gray", "read_gray", "list_inputs"]
+__all__ = ["IMAGE_SUFFIXES", "ImageReadError", "decode_gray", "read_image_bytes", "read_gray", "list_inputs"]
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".pgm", ".ppm", ".pnm", ".bmp", ".tif", ".tiff")
 
@@ -51,13 +53,30 @@ def decode_gray(data: bytes, name: str) -> np.ndarray:
     return _to_gray8(image)
 
 
+def read_image_bytes(path: Union[str, os.PathLike]) -> bytes:
+    """The bytes of the image file ``path``: a regular file of at most
+    :data:`~conica.limits.MAX_IMAGE_FILE_BYTES` (not a device or a FIFO).
+    The :class:`ImageReadError` says only what is wrong, not the name."""
+    return read_bytes(path, MAX_IMAGE_FILE_BYTES, ImageReadError, "image file")
+
+
 def read_gray(path: Union[str, os.PathLike]) -> Tuple[np.ndarray, bytes]:
     """The image at ``path`` as 8-bit gray, and the file's bytes."""
     try:
-        data = Path(path).read_bytes()
-    except OSError as e:
-        raise ImageReadError(f"{path}: cannot read the file ({e.strerror})") from None
+        data = read_image_bytes(path)
+    except ImageReadError as e:
+        raise ImageReadError(f"{path}: {e}") from None
     return decode_gray(data, str(path)), data
+
+
+def _utf8_name(path: Path) -> Path:
+    try:
+        str(path).encode("utf-8")
+    except UnicodeEncodeError:
+        shown = os.fsencode(path).decode("utf-8", "backslashreplace")
+        raise InputError(f"{shown}: the file name is not valid UTF-8, so the results could not name it; "
+                         "rename the file") from None
+    return path
 
 
 def list_inputs(inputs: Sequence[Union[str, os.PathLike]]) -> List[Path]:
@@ -65,7 +84,8 @@ def list_inputs(inputs: Sequence[Union[str, os.PathLike]]) -> List[Path]:
     images directly inside it or, where it holds none, to its corner files
     (so other JSON beside the images, such as a ``conica synth`` truth.json,
     is left alone), sorted by name. A name that does not exist raises
-    FileNotFoundError."""
+    FileNotFoundError; a file name that is not valid UTF-8 (the results
+    could not name it) raises :class:`~conica.errors.InputError`."""
     files: List[Path] = []
     for item in inputs:
         p = Path(item)
@@ -77,4 +97,4 @@ def list_inputs(inputs: Sequence[Union[str, os.PathLike]]) -> List[Path]:
             files.append(p)
         else:
             raise FileNotFoundError(f"{p}: no such file or folder")
-    return files
+    return [_utf8_name(f) for f in files]
