@@ -29,8 +29,9 @@ from .orient import label_grid
 
 __all__ = ["DETECTOR_VERSION", "Detection", "detect_checkerboard"]
 
-#: Part of every cache key: change it whenever detection results could change.
-DETECTOR_VERSION = "checkerboard-4"
+#: Part of every cache key: change it whenever detection results (or the
+#: cache entry's format, conica.calib.cache) could change.
+DETECTOR_VERSION = "checkerboard-5"
 
 SB_FLAGS = cv2.CALIB_CB_EXHAUSTIVE | cv2.CALIB_CB_ACCURACY
 CLASSIC_FLAGS = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE

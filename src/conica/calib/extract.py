@@ -93,9 +93,11 @@ def extract_corners(images: Sequence[Path], board: Checkerboard, *, jobs: Option
         keys.append((name, key))
         if key in results or key in todo:
             continue
-        hit, det, size = cache.get(key) if use_cache else (False, None, None)
-        if hit:
-            results[key] = (det, size)
+        hit, problem = cache.get(key, board) if use_cache else (None, None)
+        if problem:
+            log(f"{problem}; discarded, detecting {name} again")
+        if hit is not None:
+            results[key] = hit
         else:
             todo[key] = (name, data)
 
@@ -104,7 +106,7 @@ def extract_corners(images: Sequence[Path], board: Checkerboard, *, jobs: Option
     for key, res in fresh.items():
         results[key] = res
         if use_cache and not isinstance(res, ImageReadError):
-            cache.put(key, *res)
+            cache.put(key, board, res)
 
     usable = [(name, results[key]) for name, key in keys]
     sizes = Counter(res[1] for _, res in usable if not isinstance(res, ImageReadError))
