@@ -47,7 +47,10 @@ target_compile_options(conica_eucm_avx512 PRIVATE ${CONICA_WARNINGS})
 set_target_properties(conica_eucm_avx512 PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(CONICA_HAVE_AVX512)
   # -ffp-contract=off: no fused multiply-adds, so the kernels round as the scalar model does.
-  target_compile_options(conica_eucm_avx512 PRIVATE -mavx512f -mfma -mbmi2 -ffp-contract=off)
+  # -Wno-maybe-uninitialized: GCC 12 warns inside its own avx512fintrin.h (the
+  # deliberately undefined source of _mm512_undefined_pd, inlined here).
+  target_compile_options(conica_eucm_avx512 PRIVATE -mavx512f -mfma -mbmi2 -ffp-contract=off
+    $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 endif()
 
 option(CONICA_BUILD_TESTS "Build the GoogleTest suite" OFF)

@@ -50,7 +50,8 @@ def test_outliers_and_a_mislabelled_frame_are_classified_in_cpp(data):
         mine = frame_index == k
         assert status[mine][j] == "outlier", k
         assert (np.delete(status[mine], j) == "inlier").all(), k
-    np.testing.assert_allclose(fit.camera.params, cam.params, rtol=5e-3)
+    z = np.abs(fit.camera.params - cam.params) / np.sqrt(np.diag(fit.covariance))
+    assert (z < 4).all(), dict(zip(cam.param_names, z))  # |z| > 4 has probability 6e-5 per parameter
 
 
 def test_too_few_frames_is_a_calibration_error(data):

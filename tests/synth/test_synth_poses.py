@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from conica.transforms import transform
+from conica.transforms import pose_rotation, transform
 import pytest
 
 from conica.synth import PRESETS, preset, sample_poses
@@ -49,7 +49,7 @@ def test_the_camera_sees_the_printed_side_tilted_by_at_most_the_limit(lens_and_p
     centre = board.points.mean(axis=0)
     tilts = []
     for T in poses:
-        normal = T[:3, 2]  # the board's z, into the scene
+        normal = pose_rotation(T)[:, 2]  # the board's z, into the scene
         line_of_sight = transform(T, centre)
         tilts.append(math.degrees(math.acos(normal @ line_of_sight / np.linalg.norm(line_of_sight))))
     assert max(tilts) <= MAX_TILT_DEG + 1e-9
