@@ -143,7 +143,7 @@ nb::dict to_dict(const calib::Solution& s) {
       nb::arg("keys"), nb::arg("uv"), nb::arg("T_rig_target")
 #define CONICA_SOLVE_ARGS                                                                          \
   nb::arg("loss") = "huber", nb::arg("loss_scale_px") = 1.0, nb::arg("max_iterations") = 100, \
-      nb::arg("compute_covariance") = true, nb::arg("threads") = 2
+      nb::arg("compute_covariance") = true, nb::arg("threads") = 1
 
 }  // namespace
 

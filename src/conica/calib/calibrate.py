@@ -76,7 +76,7 @@ def load_observations(inputs: Sequence[PathLike], board: Optional[Checkerboard] 
     return extract_corners(files, board, jobs=jobs, quiet=quiet, use_cache=use_cache, log=log)
 
 
-def calibrate_observations(obs: Observations, model: str = "eucm", *, fixed: Fixed = None, threads: int = 2,
+def calibrate_observations(obs: Observations, model: str = "eucm", *, fixed: Fixed = None,
                            seeds: Optional[Seeds] = None) -> CalibrationResult:
     """Calibrates ``model`` from corner observations (steps 2-3 of the
     module text). ``seeds`` shares the EUCM fits with other calls on the same ``obs``."""
@@ -89,7 +89,7 @@ def calibrate_observations(obs: Observations, model: str = "eucm", *, fixed: Fix
                                + (f" (no board found in: {', '.join(obs.no_board)})" if obs.no_board else ""))
     fixed_eucm = fixed_parameters("eucm", fixed, model)
     if seeds is None or seeds.obs is not obs or seeds.fixed_eucm != fixed_eucm:
-        seeds = Seeds(obs, fixed_eucm, threads)
+        seeds = Seeds(obs, fixed_eucm)
     fit = model_fit(model, seeds, range(len(obs.frames)), fixed_names)
     return _result(obs, model, fit, fixed_names, frames_total)
 
@@ -135,7 +135,7 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
               model: str = "eucm", out: Optional[PathLike] = None, force: bool = False, *,
               compare: Sequence[str] = (), folds: Optional[int] = None, fixed: Fixed = None,
               dsc: Optional[PathLike] = None, jobs: Optional[int] = None, quiet: bool = False,
-              use_cache: bool = True, threads: int = 2,
+              use_cache: bool = True,
               log: Callable[[str], None] = warn_to_stderr) -> CalibrationResult:
     """Calibrates ``model`` from images, folders of images or corner files.
 
@@ -155,7 +155,6 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
         default_fixed); applied to the comparison too
     dsc : the BabelCalib target file for ``.orpc`` inputs (default: found beside them)
     jobs, quiet, use_cache : detection threads, no progress bar, detection cache
-    threads : solver threads
     """
     for name in [model, *compare]:
         model_class(name)
@@ -166,11 +165,11 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
     obs = inputs if isinstance(inputs, Observations) else load_observations(
         inputs, board, dsc=dsc, jobs=jobs, quiet=quiet, use_cache=use_cache, log=log)
     fixed_eucm = fixed_parameters("eucm", fixed, model)
-    seeds = Seeds(obs, fixed_eucm, threads)
-    result = calibrate_observations(obs, model, fixed=fixed, threads=threads, seeds=seeds)
+    seeds = Seeds(obs, fixed_eucm)
+    result = calibrate_observations(obs, model, fixed=fixed, seeds=seeds)
     if compare:
         result.comparison = compare_models(obs, compare, folds=DEFAULT_FOLDS if folds is None else folds,
-                                           fixed=fixed, calibrated=model, threads=threads, seeds=seeds)
+                                           fixed=fixed, calibrated=model, seeds=seeds)
     if out is not None:
         write_results(result, obs, out, force=force, inputs=[] if isinstance(inputs, Observations) else inputs)
     return result

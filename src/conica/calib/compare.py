@@ -53,7 +53,7 @@ def cross_validate(seeds: Seeds, model: str, folds: int = DEFAULT_FOLDS, fixed: 
         held = seeds.subset(test)
         poses, _ = frame_poses(fit.camera, held)
         frame_index, _, _ = held.flat()
-        residuals = fit_poses(fit.camera, poses, held, use=~np.isnan(poses[frame_index, 0]), threads=seeds.threads)
+        residuals = fit_poses(fit.camera, poses, held, use=~np.isnan(poses[frame_index, 0]))
         norm = np.linalg.norm(residuals, axis=1)
         finite = np.isfinite(norm)
         keep = finite & (norm <= fit.threshold_px)
@@ -66,7 +66,7 @@ def cross_validate(seeds: Seeds, model: str, folds: int = DEFAULT_FOLDS, fixed: 
 
 
 def compare_models(obs: Observations, models: Sequence[str], folds: int = DEFAULT_FOLDS, fixed: Fixed = None, *,
-                   calibrated: Optional[str] = None, threads: int = 2,
+                   calibrated: Optional[str] = None,
                    seeds: Optional[Seeds] = None) -> List[Dict[str, object]]:
     """One row per model, in the order given (see the module text). ``fixed``
     as for :func:`conica.calib.calibrate.calibrate` (a list is ``calibrated``'s)."""
@@ -74,7 +74,7 @@ def compare_models(obs: Observations, models: Sequence[str], folds: int = DEFAUL
         model_class(model)
     fixed_eucm = fixed_parameters("eucm", fixed, calibrated)
     if seeds is None or seeds.obs is not obs or seeds.fixed_eucm != fixed_eucm:
-        seeds = Seeds(obs, fixed_eucm, threads)
+        seeds = Seeds(obs, fixed_eucm)
     rows = []
     for model in models:
         held = fixed_parameters(model, fixed, calibrated)

@@ -6,7 +6,8 @@ Ceres' Huber loss, frame rejection, a last least-squares solve on the inliers
 and the covariance of the intrinsics. :func:`fit_poses` solves the poses of
 frames with the camera held fixed (the held-out frames of a
 cross-validation fold, all in one solve). Both return what C++ computed;
-nothing is recomputed here.
+nothing is recomputed here. The solver runs on one thread, so the same
+data give the same bits (conica/calib/solve.hpp, SolveOptions::threads).
 
 Observations cross as the problem's smallest case: camera 0, target 0, one
 view per frame, keys ``(camera, frame, target, point)``; poses as rows
@@ -69,14 +70,13 @@ def _camera(out: dict, like: CameraModel) -> CameraModel:
 
 
 def robust_fit(camera: CameraModel, poses: np.ndarray, obs: Observations, *, fixed: Sequence[str] = (),
-               inliers: Optional[np.ndarray] = None, max_iterations: int = 100, threads: int = 2) -> Fit:
+               inliers: Optional[np.ndarray] = None, max_iterations: int = 100) -> Fit:
     """The robust fit of ``camera`` and the frames' ``poses`` (NaN rows: not
     used) on ``obs``; ``inliers`` ``(M,)`` is the starting classification
     (default: every corner). Raises CalibrationError when fewer than 3 frames
     can be fitted, ValueError for bad input."""
     try:
-        out = _core.robust_fit(**_problem(camera, fixed, obs, poses), inliers=inliers, max_iterations=max_iterations,
-                               threads=threads)
+        out = _core.robust_fit(**_problem(camera, fixed, obs, poses), inliers=inliers, max_iterations=max_iterations)
     except _core.CalibrationFailure as e:
         raise CalibrationError(str(e)) from None
     cov = out["covariance"][0]
@@ -88,11 +88,9 @@ def robust_fit(camera: CameraModel, poses: np.ndarray, obs: Observations, *, fix
                covariance=None if cov is None else np.asarray(cov), covariance_message=str(out["covariance_message"][0]))
 
 
-def fit_poses(camera: CameraModel, poses: np.ndarray, obs: Observations, use: np.ndarray, *,
-              threads: int = 2) -> np.ndarray:
+def fit_poses(camera: CameraModel, poses: np.ndarray, obs: Observations, use: np.ndarray) -> np.ndarray:
     """The residuals ``(M, 2)`` of ``obs`` after one Huber solve of the
     frames' ``poses`` (NaN rows: not solved) from the corners in ``use`` with
     ``camera`` fixed; NaN where a corner does not project or its frame has no pose."""
-    out = _core.solve(**_problem(camera, camera.param_names, obs, poses), use=use, compute_covariance=False,
-                      threads=threads)
+    out = _core.solve(**_problem(camera, camera.param_names, obs, poses), use=use, compute_covariance=False)
     return np.asarray(out["residuals"])

@@ -24,7 +24,6 @@ import csv
 import datetime
 import io
 import os
-import uuid
 from pathlib import Path
 from typing import Sequence, Union
 
@@ -71,7 +70,10 @@ def check_output(out: PathLike, force: bool, inputs: Sequence[PathLike] = ()) ->
 
 def calibration_block(result: CalibrationResult, run: str) -> dict:
     """The ``calibration`` block of camera.yaml, plain YAML types only;
-    ``run`` identifies the run that wrote the folder."""
+    ``run`` identifies the run that wrote the folder: the time it started
+    writing, to the microsecond (two runs cannot write at once, see
+    :func:`conica.atomic.replaced_folder`), so that files of the same data
+    differ in nothing but date and time."""
     block = {
         "rms_px": round(result.rms_px, 6),
         "sigma_px": [round(result.sigma_px[0], 6), round(result.sigma_px[1], 6)],
@@ -107,7 +109,7 @@ def write_results(result: CalibrationResult, obs: Observations, out: PathLike, f
     """Writes camera.yaml, residuals.csv, corners.json (and comparison.json
     with a comparison) as the folder ``out``, one transaction
     (:func:`conica.atomic.replaced_folder`, after :func:`check_output`)."""
-    run = uuid.uuid4().hex
+    run = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%S.%fZ")
     try:
         with replaced_folder(out, lambda o: check_output(o, force, inputs)) as staging:
             write_text_atomic(staging / "residuals.csv", _residuals_csv(result))

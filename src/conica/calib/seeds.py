@@ -48,8 +48,8 @@ class Seeds:
     """The robust EUCM fit of each set of frames of ``obs``, computed once
     and shared by every model and cross-validation fold that solves on it."""
 
-    def __init__(self, obs: Observations, fixed_eucm: Sequence[str] = (), threads: int = 2) -> None:
-        self.obs, self.fixed_eucm, self.threads = obs, tuple(fixed_eucm), threads
+    def __init__(self, obs: Observations, fixed_eucm: Sequence[str] = ()) -> None:
+        self.obs, self.fixed_eucm = obs, tuple(fixed_eucm)
         self._subsets: Dict[Tuple[int, ...], Observations] = {tuple(range(len(obs.frames))): obs}
         self._fits: Dict[Tuple[int, ...], Fit] = {}
 
@@ -75,7 +75,7 @@ class Seeds:
             else:
                 full = self.get(everything)
                 camera, poses = full.camera, full.poses[list(key)]
-            self._fits[key] = robust_fit(camera, poses, sub, fixed=self.fixed_eucm, threads=self.threads)
+            self._fits[key] = robust_fit(camera, poses, sub, fixed=self.fixed_eucm)
         return self._fits[key]
 
 
@@ -90,7 +90,7 @@ def model_fit(model: str, seeds: Seeds, frames: Sequence[int], fixed: Tuple[str,
         else:
             angle = max_observed_angle(seed.camera, sub) or np.pi / 2
             start = fit_model(model, seed.camera, angle, fixed=fixed)
-            fit = robust_fit(start, seed.poses, sub, fixed=fixed, inliers=seed.status == 0, threads=seeds.threads)
+            fit = robust_fit(start, seed.poses, sub, fixed=fixed, inliers=seed.status == 0)
             fit.frame_rejected = [own or eucm for own, eucm in zip(fit.frame_rejected, seed.frame_rejected)]
     except ValueError as e:  # CalibrationError, or the solver's or a model's refusal of the data
         raise CalibrationError(f"the {model} calibration failed: {e}") from None

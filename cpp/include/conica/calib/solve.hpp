@@ -59,7 +59,12 @@ struct SolveOptions {
   double loss_scale_px = 1.0;  ///< where the robust loss leaves the quadratic, pixels
   int max_iterations = 100;
   bool compute_covariance = true;
-  int threads = 2;
+  /// Ceres' threads. One is deterministic: with more, the order in which
+  /// residual blocks are summed varies from run to run, and so do the last
+  /// bits of the result (measured: 2e-6 relative in an ill-conditioned
+  /// UCM-D's focal length). A calibration's problem is small, so one thread
+  /// costs little (docs/benchmarks.md).
+  int threads = 1;
 };
 
 /// The covariance of one camera's intrinsics (N x N, its parameter order).
