@@ -35,23 +35,29 @@ COMPARE = ["--compare", "ucm,eucm,ucmd,ds,kb4", "--folds", "5"]
 ROUNDS = 5
 
 #: Run inside the measured interpreter: calibrate once and count the calls
-#: into conica._core (a C function or method whose module is conica._core).
+#: into conica._core, by wrapping its module-level functions and the three
+#: methods of conica.models.CameraModel that each make one call into a model
+#: object of conica._core (construction, project, unproject).
 COUNT_CALLS = r"""
 import json, sys
 from pathlib import Path
 import conica._core as core
+import conica.models as models
 from conica.calib.calibrate import calibrate, load_observations
 from conica import Checkerboard
 obs = load_observations(sorted(Path(sys.argv[1]).glob("*.jpg")), Checkerboard(6, 8, 0.0325), quiet=True)
 counts = {}
-def profile(frame, event, arg):
-    if event == "c_call":
-        mod = getattr(arg, "__module__", None) or getattr(type(getattr(arg, "__self__", None)), "__module__", "")
-        if mod and mod.startswith("conica._core"):
-            counts[arg.__name__] = counts.get(arg.__name__, 0) + 1
-sys.setprofile(profile)
+def counting(name, f):
+    def wrapped(*args, **kwargs):
+        counts[name] = counts.get(name, 0) + 1
+        return f(*args, **kwargs)
+    return wrapped
+for name, f in list(vars(core).items()):
+    if callable(f) and not isinstance(f, type) and not name.startswith("_"):
+        setattr(core, name, counting(name, f))
+for name in ("_init", "project", "unproject"):
+    setattr(models.CameraModel, name, counting("model." + name.strip("_"), getattr(models.CameraModel, name)))
 calibrate(obs, model=sys.argv[2])
-sys.setprofile(None)
 print(json.dumps({"total": sum(counts.values()), "by_function": counts}))
 """
 
