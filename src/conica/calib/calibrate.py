@@ -1,7 +1,10 @@
 """The calibration pipeline: images or corner files in, a camera out.
 
 1. Corners: detected in the images (:mod:`conica.calib.extract`, cached) or
-   read from corner files (:mod:`conica.calib.corners_io`).
+   read from corner files (:mod:`conica.calib.corners_io`). A frame that
+   repeats another's corners exactly (a copy of an image, a corner file
+   named twice) is one view: the first is kept, the others are named in a
+   warning and in ``skipped``.
 2. The seed, once per set of frames (:class:`Seeds`): the EUCM initial
    approximation with no user guess (:mod:`conica.calib.initial`), then the
    robust EUCM fit jointly with all poses (:func:`conica.calib.fit.robust_fit`,
@@ -27,7 +30,7 @@ frames, a solve that does not converge) raises
 from __future__ import annotations
 
 import os
-from typing import Callable, List, Optional, Sequence, Tuple, Union
+from typing import Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -70,28 +73,47 @@ def load_observations(inputs: Sequence[PathLike], board: Optional[Checkerboard] 
         if board is not None and board != obs.board:
             log(f"the corner files' board {obs.board.cols}x{obs.board.rows} ({obs.board.square} m) "
                 "is used, not the one given")
-        return obs
+        return _usable(obs, log)
     if board is None:
         raise InputError(f"{files[0]} is an image: images need the board's columns, rows and square size")
-    return extract_corners(files, board, jobs=jobs, quiet=quiet, use_cache=use_cache, log=log)
+    return _usable(extract_corners(files, board, jobs=jobs, quiet=quiet, use_cache=use_cache, log=log), log)
+
+
+def _usable(obs: Observations, log: Callable[[str], None]) -> Observations:
+    """``obs`` with every view once (step 1 of the module text); ``obs``
+    itself when it needs no change."""
+    obs, copies = obs.without_copies()
+    if copies:
+        log(f"{len(copies)} frames repeat another frame's corners exactly and are counted once: "
+            + ", ".join(f"{c} (as {o})" for c, o in copies))
+    return obs
 
 
 def calibrate_observations(obs: Observations, model: str = "eucm", *, fixed: Fixed = None, threads: int = 2,
-                           seeds: Optional[Seeds] = None) -> CalibrationResult:
-    """Calibrates ``model`` from corner observations (steps 2-3 of the
+                           seeds: Optional[Seeds] = None,
+                           log: Callable[[str], None] = warn_to_stderr) -> CalibrationResult:
+    """Calibrates ``model`` from corner observations (steps 1-3 of the
     module text). ``seeds`` shares the EUCM fits with other calls on the same ``obs``."""
     model_class(model)
     fixed_names = fixed_parameters(model, fixed, model)
+    obs = _usable(obs, log)
     frames_total = len(obs.frames) + len(obs.no_board)
     if len(obs.frames) < MIN_FRAMES:
         raise CalibrationError(f"only {len(obs.frames)} of {frames_total} frames have corners; "
                                f"a calibration needs at least {MIN_FRAMES}"
-                               + (f" (no board found in: {', '.join(obs.no_board)})" if obs.no_board else ""))
+                               + (f" (no board found in: {', '.join(obs.no_board)})" if obs.no_board else "")
+                               + (f" (skipped: {_first(obs.skipped)})" if obs.skipped else ""))
     fixed_eucm = fixed_parameters("eucm", fixed, model)
     if seeds is None or seeds.obs is not obs or seeds.fixed_eucm != fixed_eucm:
         seeds = Seeds(obs, fixed_eucm, threads)
     fit = model_fit(model, seeds, range(len(obs.frames)), fixed_names)
     return _result(obs, model, fit, fixed_names, frames_total)
+
+
+def _first(skipped: Dict[str, str], count: int = 3) -> str:
+    """The first ``count`` skipped inputs and why, for a message."""
+    items = [f"{name}: {why}" for name, why in list(skipped.items())[:count]]
+    return "; ".join(items) + (f"; and {len(skipped) - count} more" if len(skipped) > count else "")
 
 
 def _result(obs: Observations, model: str, fit: Fit, fixed: Tuple[str, ...], frames_total: int) -> CalibrationResult:
@@ -163,11 +185,11 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
         fixed_parameters(name, fixed, model)
     if out is not None:
         check_output(out, force, inputs=[] if isinstance(inputs, Observations) else inputs)
-    obs = inputs if isinstance(inputs, Observations) else load_observations(
+    obs = _usable(inputs, log) if isinstance(inputs, Observations) else load_observations(
         inputs, board, dsc=dsc, jobs=jobs, quiet=quiet, use_cache=use_cache, log=log)
     fixed_eucm = fixed_parameters("eucm", fixed, model)
     seeds = Seeds(obs, fixed_eucm, threads)
-    result = calibrate_observations(obs, model, fixed=fixed, threads=threads, seeds=seeds)
+    result = calibrate_observations(obs, model, fixed=fixed, threads=threads, seeds=seeds, log=log)
     if compare:
         result.comparison = compare_models(obs, compare, folds=DEFAULT_FOLDS if folds is None else folds,
                                            fixed=fixed, calibrated=model, threads=threads, seeds=seeds)

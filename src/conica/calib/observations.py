@@ -5,10 +5,15 @@ their pixels. :class:`Observations` holds the frames of one camera with the
 image size and the board. Observations are keyed by (frame, board point id),
 so partial views (ChArUco, AprilGrid, BabelCalib's corner files) fit the same
 shape as full checkerboard detections.
+
+A frame that repeats an earlier frame's ids and corners exactly (a copy of
+an image, the same corner file named twice) is the same view, not another
+one: :meth:`Observations.without_copies` keeps the first.
 """
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass, field
 from typing import Dict, List, Tuple
 
@@ -49,6 +54,35 @@ class Observations:
     def subset(self, indices) -> "Observations":
         """The observations of the frames at ``indices`` (same board and size)."""
         return Observations(self.image_size, self.board, [self.frames[i] for i in indices])
+
+    def without_copies(self) -> Tuple["Observations", List[Tuple[str, str]]]:
+        """These observations without the frames whose ids and corners repeat
+        an earlier frame's exactly, each named in ``skipped`` with the frame
+        it repeats; and the ``(copy, original)`` names. A frame is named by
+        its name, with its position (``"name (frame k)"``, from 1) where
+        several frames have that name. ``self`` when nothing repeats."""
+        first: Dict[Tuple[bytes, bytes], int] = {}
+        copies: List[Tuple[int, int]] = []
+        for k, f in enumerate(self.frames):
+            key = (f.ids.tobytes(), f.corners_px.tobytes())
+            if key in first:
+                copies.append((k, first[key]))
+            else:
+                first[key] = k
+        if not copies:
+            return self, []
+        counts = Counter(f.name for f in self.frames)
+
+        def label(k: int) -> str:
+            name = self.frames[k].name
+            return name if counts[name] == 1 else f"{name} (frame {k + 1})"
+
+        named = [(label(c), label(o)) for c, o in copies]
+        skipped = dict(self.skipped)
+        skipped.update({c: f"the same corners as {o}: one view, counted once" for c, o in named})
+        dropped = {c for c, _ in copies}
+        kept = [f for k, f in enumerate(self.frames) if k not in dropped]
+        return Observations(self.image_size, self.board, kept, skipped, list(self.no_board)), named
 
     def flat(self):
         """All corners as solver arrays: ``frame_index`` (M,), ``point_index``
