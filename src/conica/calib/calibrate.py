@@ -22,9 +22,11 @@
    is given.
 
 What makes a calibration impossible (no corners, fewer than 3 usable
-frames, a solve that does not converge) raises
-:class:`~conica.errors.CalibrationError`, and bad inputs
-:class:`~conica.errors.InputError`, before anything is written.
+frames, a solve that does not converge, a result no camera could have)
+raises :class:`~conica.errors.CalibrationError`, and bad inputs (a corner
+outside the image) :class:`~conica.errors.InputError`, before anything is
+written; a result that may be right but is suspect carries warnings,
+logged and written with it (:mod:`conica.calib.sanity`).
 """
 
 from __future__ import annotations
@@ -45,6 +47,7 @@ from .images import list_inputs
 from .observations import Observations
 from .output import check_output, write_results
 from .result import CalibrationResult, FrameReport
+from .sanity import check_corners_inside, result_warnings
 from .seeds import Fixed, Seeds, fixed_parameters, model_fit
 
 __all__ = ["calibrate", "calibrate_observations", "load_observations", "MIN_FRAMES"]
@@ -81,7 +84,8 @@ def load_observations(inputs: Sequence[PathLike], board: Optional[Checkerboard] 
 
 def _usable(obs: Observations, log: Callable[[str], None]) -> Observations:
     """``obs`` with every view once (step 1 of the module text); ``obs``
-    itself when it needs no change."""
+    itself when it needs no change. Raises InputError for a corner outside the image."""
+    check_corners_inside(obs)
     obs, copies = obs.without_copies()
     if copies:
         log(f"{len(copies)} frames repeat another frame's corners exactly and are counted once: "
@@ -107,7 +111,11 @@ def calibrate_observations(obs: Observations, model: str = "eucm", *, fixed: Fix
     if seeds is None or seeds.obs is not obs or seeds.fixed_eucm != fixed_eucm:
         seeds = Seeds(obs, fixed_eucm, threads)
     fit = model_fit(model, seeds, range(len(obs.frames)), fixed_names)
-    return _result(obs, model, fit, fixed_names, frames_total)
+    result = _result(obs, model, fit, fixed_names, frames_total)
+    result.warnings = result_warnings(result)
+    for warning in result.warnings:
+        log(warning)
+    return result
 
 
 def _first(skipped: Dict[str, str], count: int = 3) -> str:

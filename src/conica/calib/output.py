@@ -4,7 +4,7 @@
 (parameter -> standard deviation; absent, with the reason in
 ``calibration.covariance``, where the covariance could not be computed) and a
 ``calibration`` block (residual statistics, frames and corners used,
-outliers, solve time, board, tool, date, run). ``DIR/residuals.csv``: one
+outliers, solve time, board, warnings, tool, date, run). ``DIR/residuals.csv``: one
 line per corner, ``image, id, u, v, du, dv, status`` with du, dv = projected
 - observed in pixels and status one of inlier, outlier, invalid (does not
 project), frame-rejected. ``DIR/corners.json``: the corners (conica's corner
@@ -83,6 +83,7 @@ def calibration_block(result: CalibrationResult, run: str) -> dict:
                      "rejected_frames": {str(k): str(v) for k, v in result.outliers["rejected_frames"].items()}},
         "solve_s": round(result.solve_s, 6),
         "fixed": list(result.fixed),
+        "warnings": list(result.warnings),
         "board": result.board.to_dict(),
         "tool": f"conica {__version__}",
         "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
