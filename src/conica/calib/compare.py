@@ -1,20 +1,29 @@
 """Several models fitted on the same corners, side by side (the paper's Table II).
 
-For each model: the full calibration gives sigma_x, sigma_y, the RMS and the
-solve time; then a k-fold cross-validation gives ``cv_rms_px``, so that a
-model with more parameters cannot win by fitting the noise:
+Every model is fitted and judged on one common set of frames and corners,
+so that no model can look better by discarding its own misfits:
 
-- the frames are dealt round-robin into ``folds`` folds (frame k in fold
-  k mod folds), at most one fold per frame and never fewer than 3 frames to
-  fit on;
-- for each fold, the model is fitted on the other frames from their EUCM
-  seed (shared by every model: :class:`conica.calib.seeds.Seeds`); each
-  held-out frame's pose is then initialised from its rays with the fitted
-  camera (:func:`conica.calib.initial.frame_poses`) and the held-out poses
-  are refined together by one solve with every intrinsic fixed;
-- ``cv_rms_px`` is the RMS residual norm over all held-out corners, leaving
-  out those above the fit's outlier threshold (counted in ``cv_outliers``)
-  and those the fitted model cannot project (counted in ``cv_invalid``).
+- **the common set** is the EUCM seed's inliers on the frames it used (the
+  robust fit every model starts from, :class:`conica.calib.seeds.Seeds`);
+  each model is solved by least squares on exactly those corners
+  (:func:`conica.calib.seeds.common_fits`), and its ``rms_px`` and
+  ``sigma_px`` are over them. A model that contains another of the
+  comparison (:data:`conica.calib.seeds.CONTAINS`: EUCM contains UCM, UCM-D
+  contains UCM) also starts from that model's solution and keeps the better
+  fit, so it never reports a worse fit than the model it contains;
+- **cross-validation** (k folds) gives ``cv_rms_px``, so that a model with
+  more parameters cannot win by fitting the noise: the common frames are
+  dealt round-robin into ``folds`` folds (the k-th in fold k mod folds), at
+  most one fold per frame and never fewer than 3 frames to fit on; for each
+  fold every model is fitted as above on the other frames (their own EUCM
+  seed's inliers); each held-out frame's pose is initialised from its rays
+  with the fitted camera (:func:`conica.calib.initial.frame_poses`) and the
+  held-out poses are refined together by one robust solve with every
+  intrinsic fixed. ``cv_rms_px`` is the RMS residual norm over every
+  held-out corner that projects, outliers of the data included (the same
+  corners for every model), ``cv_median_px`` their median (a figure that
+  gross corner errors do not move), and ``cv_invalid`` counts the held-out
+  corners the model cannot project or whose frame it cannot pose.
 
 A model that cannot be calibrated on the data gets an ``error`` instead of numbers.
 """
@@ -22,75 +31,103 @@ A model that cannot be calibrated on the data gets an ``error`` instead of numbe
 from __future__ import annotations
 
 import json
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from ..errors import CalibrationError
 from ..models import MODELS, model_class
-from .seeds import Fixed, Seeds, fixed_parameters, model_fit
-from .fit import fit_poses
+from .fit import Fit, fit_poses
 from .initial import frame_poses
 from .observations import Observations
+from .seeds import Fixed, Seeds, common_fits, fixed_parameters
 
 __all__ = ["compare_models", "cross_validate", "comparison_json", "comparison_table", "DEFAULT_FOLDS"]
 
 DEFAULT_FOLDS = 5
+#: The cross-validation of fewer frames than this: every fold must leave 3 to fit on.
+_NO_CV = {"cv_rms_px": None, "cv_median_px": None, "cv_corners": 0, "cv_invalid": 0, "folds": 0}
 
 
-def cross_validate(seeds: Seeds, model: str, folds: int = DEFAULT_FOLDS, fixed: Sequence[str] = ()) -> Dict[str, object]:
-    """``{"cv_rms_px", "cv_corners", "cv_outliers", "cv_invalid", "folds"}``
-    of the module text over ``seeds.obs``; ``cv_rms_px`` is None with fewer than 4 frames."""
-    n = len(seeds.obs.frames)
+def _common_frames(seeds: Seeds) -> List[int]:
+    """The frames of the common set: those the seed of all frames used."""
+    return [int(k) for k in np.where(seeds.get(range(len(seeds.obs.frames))).frames_used)[0]]
+
+
+def cross_validate(seeds: Seeds, models: Sequence[str], folds: int = DEFAULT_FOLDS,
+                   fixed: Optional[Mapping[str, Tuple[str, ...]]] = None) -> Dict[str, Dict[str, object]]:
+    """Per model, ``{"cv_rms_px", "cv_median_px", "cv_corners", "cv_invalid",
+    "folds"}`` of the module text over the common frames of ``seeds.obs``
+    (``cv_error`` too where a fold's fit failed); ``cv_rms_px`` is None with
+    fewer than 4 of them. ``fixed`` maps a model to its fixed parameters
+    (default: each model's default)."""
+    fixed = {m: tuple(fixed[m]) if fixed is not None and m in fixed else fixed_parameters(m) for m in models}
+    frames = _common_frames(seeds)
+    n = len(frames)
     folds = min(folds, n)
-    if n - int(np.ceil(n / max(folds, 1))) < 3:
-        return {"cv_rms_px": None, "cv_corners": 0, "cv_outliers": 0, "cv_invalid": 0, "folds": 0}
-    squares, corners, outliers, invalid = 0.0, 0, 0, 0
+    if folds < 2 or n - int(np.ceil(n / folds)) < 3:
+        return {m: dict(_NO_CV) for m in models}
+    norms: Dict[str, List[np.ndarray]] = {m: [] for m in models}
+    failed: Dict[str, str] = {}
     for fold in range(folds):
-        test = [k for k in range(n) if k % folds == fold]
-        train = [k for k in range(n) if k % folds != fold]
-        fit = model_fit(model, seeds, train, tuple(fixed))
+        test = [frames[i] for i in range(n) if i % folds == fold]
+        train = [frames[i] for i in range(n) if i % folds != fold]
         held = seeds.subset(test)
-        poses, _ = frame_poses(fit.camera, held)
         frame_index, _, _ = held.flat()
-        residuals = fit_poses(fit.camera, poses, held, use=~np.isnan(poses[frame_index, 0]), threads=seeds.threads)
-        norm = np.linalg.norm(residuals, axis=1)
-        finite = np.isfinite(norm)
-        keep = finite & (norm <= fit.threshold_px)
-        invalid += int((~finite).sum())
-        outliers += int((finite & ~keep).sum())
-        corners += int(keep.sum())
-        squares += float((norm[keep] ** 2).sum())
-    rms = float(np.sqrt(squares / corners)) if corners else None
-    return {"cv_rms_px": rms, "cv_corners": corners, "cv_outliers": outliers, "cv_invalid": invalid, "folds": folds}
+        for model, fit in common_fits(seeds, models, train, fixed).items():
+            if isinstance(fit, CalibrationError):
+                failed.setdefault(model, f"fold {fold + 1} of {folds}: {fit}")
+                continue
+            poses, _ = frame_poses(fit.camera, held)
+            residuals = fit_poses(fit.camera, poses, held, use=~np.isnan(poses[frame_index, 0]), threads=seeds.threads)
+            norms[model].append(np.linalg.norm(residuals, axis=1))
+    out: Dict[str, Dict[str, object]] = {}
+    for model in models:
+        if model in failed:
+            out[model] = dict(_NO_CV, cv_error=failed[model])
+            continue
+        norm = np.concatenate(norms[model])
+        finite = norm[np.isfinite(norm)]
+        out[model] = {"cv_rms_px": float(np.sqrt(np.mean(finite ** 2))) if finite.size else None,
+                      "cv_median_px": float(np.median(finite)) if finite.size else None,
+                      "cv_corners": int(finite.size), "cv_invalid": int(norm.size - finite.size), "folds": folds}
+    return out
+
+
+def _row(model: str, fit: Union[Fit, CalibrationError], held: Tuple[str, ...], common: np.ndarray) -> Dict[str, object]:
+    n_params = len(MODELS[model].param_names) - len(held)
+    if isinstance(fit, CalibrationError):
+        return {"model": model, "n_params": n_params, "sigma_px": None, "rms_px": None, "solve_s": None,
+                "cv_rms_px": None, "error": str(fit)}
+    r = fit.residuals[common]
+    return {"model": model, "n_params": n_params, "corners": int(common.sum()),
+            "frames_used": int(fit.frames_used.sum()),
+            "sigma_px": [float(np.std(r[:, 0])), float(np.std(r[:, 1]))],
+            "rms_px": float(np.sqrt(np.mean(np.sum(r ** 2, axis=1)))),
+            "solve_s": fit.solve_s, "params": fit.camera.params_dict()}
 
 
 def compare_models(obs: Observations, models: Sequence[str], folds: int = DEFAULT_FOLDS, fixed: Fixed = None, *,
                    calibrated: Optional[str] = None, threads: int = 2,
                    seeds: Optional[Seeds] = None) -> List[Dict[str, object]]:
     """One row per model, in the order given (see the module text). ``fixed``
-    as for :func:`conica.calib.calibrate.calibrate` (a list is ``calibrated``'s)."""
+    as for :func:`conica.calib.calibrate.calibrate` (a list is ``calibrated``'s).
+    Raises CalibrationError where the EUCM seed of all frames fails."""
     for model in models:
         model_class(model)
     fixed_eucm = fixed_parameters("eucm", fixed, calibrated)
     if seeds is None or seeds.obs is not obs or seeds.fixed_eucm != fixed_eucm:
         seeds = Seeds(obs, fixed_eucm, threads)
+    held = {m: fixed_parameters(m, fixed, calibrated) for m in models}
+    everything = range(len(obs.frames))
+    common = seeds.get(everything).status == 0
+    fits = common_fits(seeds, models, everything, held)
+    cv = cross_validate(seeds, models, folds, held)
     rows = []
     for model in models:
-        held = fixed_parameters(model, fixed, calibrated)
-        try:
-            fit = model_fit(model, seeds, range(len(obs.frames)), held)
-            r = fit.residuals[fit.status == 0]
-            row: Dict[str, object] = {
-                "model": model, "n_params": len(MODELS[model].param_names) - len(held),
-                "sigma_px": [float(np.std(r[:, 0])), float(np.std(r[:, 1]))],
-                "rms_px": float(np.sqrt(np.mean(np.sum(r ** 2, axis=1)))),
-                "solve_s": fit.solve_s, "frames_used": int(fit.frames_used.sum()),
-                "params": fit.camera.params_dict()}
-            row.update(cross_validate(seeds, model, folds, held))
-        except CalibrationError as e:
-            row = {"model": model, "n_params": len(MODELS[model].param_names), "sigma_px": None, "rms_px": None,
-                   "solve_s": None, "cv_rms_px": None, "error": str(e)}
+        row = _row(model, fits[model], held[model], common)
+        if "error" not in row:
+            row.update(cv[model])
         rows.append(row)
     return rows
 
@@ -101,16 +138,21 @@ def comparison_json(rows: List[Dict[str, object]], run: str) -> str:
 
 
 def comparison_table(rows: List[Dict[str, object]]) -> str:
-    """The console table: model, free parameters, sigma_x, sigma_y, RMS, cross-validated RMS, solve time."""
+    """The console table: model, free parameters, common corners, sigma_x,
+    sigma_y, RMS, cross-validated RMS and median, held-out corners not
+    projected, solve time."""
     def num(x, fmt):
         return format(x, fmt) if x is not None else "-"
 
-    lines = ["model    n  sigma_x  sigma_y   rms_px  cv_rms_px  solve_s"]
+    lines = ["model    n  corners  sigma_x  sigma_y   rms_px  cv_rms_px  cv_median_px  cv_invalid  solve_s"]
     for r in rows:
         if "error" in r:
             lines.append(f"{r['model']:<7} {r['n_params']:2d}  failed: {r['error']}")
             continue
         sx, sy = r["sigma_px"]
-        lines.append(f"{r['model']:<7} {r['n_params']:2d}  {sx:7.4f}  {sy:7.4f}  {r['rms_px']:7.4f}  "
-                     f"{num(r['cv_rms_px'], '9.4f')}  {r['solve_s']:7.3f}")
+        lines.append(f"{r['model']:<7} {r['n_params']:2d}  {r['corners']:7d}  {sx:7.4f}  {sy:7.4f}  "
+                     f"{r['rms_px']:7.4f}  {num(r['cv_rms_px'], '9.4f')}  {num(r['cv_median_px'], '12.4f')}  "
+                     f"{r['cv_invalid']:10d}  {r['solve_s']:7.3f}")
+        if "cv_error" in r:
+            lines.append(f"           cross-validation failed: {r['cv_error']}")
     return "\n".join(lines)

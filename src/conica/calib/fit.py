@@ -3,7 +3,9 @@
 :func:`robust_fit` is the whole robust fit of the C++ solver
 (``cpp/include/conica/calib/solve.hpp``): rounds of outlier rejection with
 Ceres' Huber loss, frame rejection, a last least-squares solve on the inliers
-and the covariance of the intrinsics. :func:`fit_poses` solves the poses of
+and the covariance of the intrinsics. :func:`least_squares` is one solve without
+a robust loss on a given set of corners (the corners every model of a
+comparison is fitted on). :func:`fit_poses` solves the poses of
 frames with the camera held fixed (the held-out frames of a
 cross-validation fold, all in one solve). Both return what C++ computed;
 nothing is recomputed here.
@@ -27,7 +29,7 @@ from ..models import CameraModel
 from ..transforms import POSE_SIZE
 from .observations import Observations
 
-__all__ = ["Fit", "STATUS_NAMES", "robust_fit", "fit_poses"]
+__all__ = ["Fit", "STATUS_NAMES", "robust_fit", "least_squares", "fit_poses"]
 
 #: The C++ solver's PointStatus codes, by value.
 STATUS_NAMES = ("inlier", "outlier", "invalid", "frame-rejected")
@@ -86,6 +88,22 @@ def robust_fit(camera: CameraModel, poses: np.ndarray, obs: Observations, *, fix
                rounds=int(out["rounds"]), solve_s=float(out["solve_s"]), converged=bool(out["converged"]),
                message=str(out["message"]), iterations=int(out["iterations"]),
                covariance=None if cov is None else np.asarray(cov), covariance_message=str(out["covariance_message"][0]))
+
+
+def least_squares(camera: CameraModel, poses: np.ndarray, obs: Observations, use: np.ndarray, like: Fit, *,
+                  fixed: Sequence[str] = (), max_iterations: int = 100, threads: int = 2) -> Fit:
+    """One solve without a robust loss of ``camera`` and the frames' ``poses``
+    (NaN rows: not solved) from the corners in ``use`` ``(M,)``, which must
+    project from the start; ``like``, the fit that chose them, gives the
+    status, frame rejections and threshold. No covariance. ValueError when a
+    corner in ``use`` does not project from the start."""
+    out = _core.solve(**_problem(camera, fixed, obs, poses), use=use, loss="none", max_iterations=max_iterations,
+                      compute_covariance=False, threads=threads)
+    return Fit(camera=_camera(out, camera), poses=np.asarray(out["T_rig_target"]),
+               residuals=np.asarray(out["residuals"]), status=like.status, frame_rejected=list(like.frame_rejected),
+               threshold_px=like.threshold_px, rounds=0, solve_s=float(out["solve_s"]),
+               converged=bool(out["converged"]), message=str(out["message"]), iterations=int(out["iterations"]),
+               covariance=None, covariance_message="not computed")
 
 
 def fit_poses(camera: CameraModel, poses: np.ndarray, obs: Observations, use: np.ndarray, *,

@@ -6,24 +6,46 @@ each cross-validation fold); :func:`model_fit` fits any model from it
 (steps 2 and 3 of :mod:`conica.calib.calibrate`). Both the single-model
 calibration and the comparison (:mod:`conica.calib.compare`) use them, so
 the initial approximation and the EUCM fits are shared.
+
+:func:`common_fits` fits several models on one set of corners, for the
+comparison: the seed's inliers on the frames it used. Each model is solved
+by least squares on exactly those corners (no rejection of its own, so no
+model can look better by discarding its misfits), from its start and, where
+it contains another compared model (:data:`CONTAINS`), also from that
+model's solution; the better fit is kept, so a model never fits worse than
+one it contains.
 """
 
 from __future__ import annotations
 
-from typing import Dict, Mapping, Optional, Sequence, Tuple, Union
+from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from .. import _core
 from ..errors import CalibrationError, InputError
-from ..models import model_class
-from .fit import Fit, robust_fit
+from ..models import CameraModel, model_class
+from .fit import Fit, least_squares, robust_fit
 from .initial import fit_model, initial_eucm, max_observed_angle
 from .observations import Observations
 
-__all__ = ["Fixed", "fixed_parameters", "Seeds", "model_fit"]
+__all__ = ["Fixed", "fixed_parameters", "Seeds", "model_fit", "common_fits", "CONTAINS", "COMMON_MAX_ITERATIONS"]
 
 #: Parameters held fixed: a list for the calibrated model, or a mapping of model name to list.
 Fixed = Union[None, Sequence[str], Mapping[str, Sequence[str]]]
+
+#: Models that hold another as a special case, with the larger model's
+#: parameters for the smaller's: EUCM is UCM at beta = 1 (paper section III,
+#: ``conica._core.eucm_from_ucm``), UCM-D is UCM with no distortion (eq. 7 with
+#: k1..k5 = 0). A fact about the models, kept here until the registry has it.
+CONTAINS: Dict[str, Dict[str, Callable[[np.ndarray], np.ndarray]]] = {
+    "eucm": {"ucm": lambda p: np.asarray(_core.eucm_from_ucm(np.ascontiguousarray(p, dtype=np.float64)))},
+    "ucmd": {"ucm": lambda p: np.concatenate([p, np.zeros(5)])},
+}
+#: Ceres iterations of a model's least-squares fit on the common corners from
+#: its start: UCM-D took 53-84 on the real image sets, the others at most 11
+#: (a robust fit gives each of its rounds 100).
+COMMON_MAX_ITERATIONS = 300
 
 
 def fixed_parameters(model: str, fixed: Fixed = None, calibrated: Optional[str] = None) -> Tuple[str, ...]:
@@ -88,8 +110,7 @@ def model_fit(model: str, seeds: Seeds, frames: Sequence[int], fixed: Tuple[str,
         if model == "eucm":
             fit = seed
         else:
-            angle = max_observed_angle(seed.camera, sub) or np.pi / 2
-            start = fit_model(model, seed.camera, angle, fixed=fixed)
+            start = _start(model, seed, sub, fixed)
             fit = robust_fit(start, seed.poses, sub, fixed=fixed, inliers=seed.status == 0, threads=seeds.threads)
             fit.frame_rejected = [own or eucm for own, eucm in zip(fit.frame_rejected, seed.frame_rejected)]
     except ValueError as e:  # CalibrationError, or the solver's or a model's refusal of the data
@@ -100,3 +121,81 @@ def model_fit(model: str, seeds: Seeds, frames: Sequence[int], fixed: Tuple[str,
     return fit
 
 
+def _start(model: str, seed: Fit, sub: Observations, fixed: Tuple[str, ...]) -> CameraModel:
+    """``model``'s camera fitted to the seed's over the angles the corners cover."""
+    angle = max_observed_angle(seed.camera, sub) or np.pi / 2
+    return fit_model(model, seed.camera, angle, fixed=fixed)
+
+
+def _smaller_first(models: Sequence[str]) -> List[str]:
+    """``models`` ordered so that a model comes after those it contains."""
+    order: List[str] = []
+
+    def visit(model: str) -> None:
+        if model not in order:
+            for smaller in CONTAINS.get(model, {}):
+                if smaller in models:
+                    visit(smaller)
+            order.append(model)
+
+    for model in models:
+        visit(model)
+    return order
+
+
+def common_fits(seeds: Seeds, models: Sequence[str], frames: Sequence[int],
+                fixed: Mapping[str, Tuple[str, ...]]) -> Dict[str, Union[Fit, CalibrationError]]:
+    """Each of ``models`` fitted on the common corners of the frames at
+    ``frames`` (the module text): the inliers of their EUCM seed, which is
+    EUCM's own fit on them. ``fixed`` maps every model to its fixed
+    parameters. A model that cannot be fitted on them (a start from which
+    some do not project, a solve that does not converge) gets the
+    CalibrationError saying why. Raises CalibrationError where the seed fails."""
+    sub = seeds.subset(frames)
+    seed = seeds.get(frames)
+    common = seed.status == 0
+
+    def sum_of_squares(fit: Fit) -> float:
+        value = float(np.sum(fit.residuals[common] ** 2))
+        return value if np.isfinite(value) else np.inf
+
+    fits: Dict[str, Union[Fit, CalibrationError]] = {}
+    for model in _smaller_first(models):
+        held = fixed[model]
+        problems: List[str] = []
+        found: List[Fit]
+        starts: List[Tuple[str, CameraModel, np.ndarray]]
+        if model == "eucm":
+            own, found, starts = seed.camera, [seed], []
+        else:
+            try:
+                own = _start(model, seed, sub, held)
+            except ValueError as e:  # a model's refusal of the start
+                fits[model] = CalibrationError(f"the {model} fit on the common corners failed: {e}")
+                continue
+            found, starts = [], [("its start", own, seed.poses)]
+        for smaller, convert in CONTAINS.get(model, {}).items():
+            inner = fits.get(smaller)
+            if not isinstance(inner, Fit):
+                continue
+            params = convert(inner.camera.params)
+            # Only where the fixed parameters keep their values is the
+            # smaller model's solution one of this model's cameras.
+            if all(params[i] == own.params[i] for i, n in enumerate(own.param_names) if n in held):
+                starts.append((f"{smaller}'s solution", type(own).from_params(params, size=own.size), inner.poses))
+        for where, camera, poses in starts:
+            try:
+                fit = least_squares(camera, poses, sub, common, seed, fixed=held,
+                                    max_iterations=COMMON_MAX_ITERATIONS, threads=seeds.threads)
+            except ValueError as e:  # corners that do not project from this start
+                problems.append(f"from {where}: {e}")
+                continue
+            if fit.converged:
+                found.append(fit)
+            else:
+                problems.append(f"from {where}: the solve did not converge in {fit.iterations} iterations")
+        if found:
+            fits[model] = min(found, key=sum_of_squares)
+        else:
+            fits[model] = CalibrationError(f"the {model} fit on the common corners failed: " + "; ".join(problems))
+    return fits

@@ -63,7 +63,8 @@ def register(sub) -> None:
                     "BabelCalib's .orpc (with the target's .dsc beside them or named by --dsc).")
     p.add_argument("inputs", nargs="+", metavar="IMAGES_OR_DIRS",
                    help="images (PNG, JPEG, PGM, BMP, TIFF; 8 or 16 bit), folders of them, or corner files")
-    p.add_argument("--board", choices=["checkerboard"], default="checkerboard", help="the target (default: %(default)s)")
+    p.add_argument("--board", choices=["checkerboard"], default="checkerboard",
+                   help="the target (default: %(default)s)")
     p.add_argument("--cols", type=int, help="inner corners per row (OpenCV's patternSize width)")
     p.add_argument("--rows", type=int, help="inner corners per column")
     p.add_argument("--square", type=float, help="side of a square, metres")
@@ -71,8 +72,9 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="folder for the results (created if needed)")
     p.add_argument("--force", action="store_true", help="replace DIR when it holds an earlier calibration")
     p.add_argument("--compare", metavar="M1,M2,...",
-                   help="also fit these models on the same corners and write DIR/comparison.json "
-                        "(sigma, RMS, solve time and a cross-validated RMS per model)")
+                   help="also fit these models on the same corners (the EUCM fit's inliers) and write "
+                        "DIR/comparison.json (sigma, RMS, solve time and a cross-validated RMS over every held-out "
+                        "corner per model)")
     p.add_argument("--folds", type=int, default=DEFAULT_FOLDS, help="cross-validation folds for --compare "
                                                                      "(default: %(default)s)")
     p.add_argument("--fix", metavar="P1,P2,...|none",
