@@ -18,11 +18,14 @@ from calib_synthetic import make_observations
 import conica
 from conica import Checkerboard, _core
 from conica.calib import seeds as seeds_module
-from conica.calib.compare import compare_models, comparison_json, comparison_table, cross_validate
+from conica.calib.calibrate import calibrate
+from conica.calib.compare import choose_model, compare_models, comparison_json, comparison_table, cross_validate
 from conica.calib.corners_io import write_corners_json
 from conica.calib.fit import _problem
 from conica.calib.seeds import Seeds
+from conica.camera_file import load_with_extra
 from conica.cli import main
+from conica.errors import CalibrationError
 
 BOARD = Checkerboard(9, 6, 0.04)
 NOISE = 0.3
@@ -116,8 +119,9 @@ def test_too_few_frames_for_cross_validation(obs):
 
 
 def test_comparison_file_and_table(rows, tmp_path):
-    doc = json.loads(comparison_json(rows, "run-1"))
-    assert doc["run"] == "run-1"
+    choice = choose_model(rows)
+    doc = json.loads(comparison_json(rows, "run-1", choice))
+    assert doc["run"] == "run-1" and doc["choice"]["model"] == "eucm"
     assert [r["model"] for r in doc["models"]] == ["ucm", "eucm"]
     table = comparison_table(rows)
     assert len(table.splitlines()) == 3
@@ -131,7 +135,7 @@ def test_cli_compare_writes_comparison_json(obs, tmp_path, capsys):
     assert main(["calibrate", str(tmp_path / "c.json"), "--out", str(out), "--compare", "ucm,eucm",
                  "--folds", "3"]) == 0
     doc = json.loads((out / "comparison.json").read_text())
-    assert [r["model"] for r in doc["models"]] == ["ucm", "eucm"]
+    assert [r["model"] for r in doc["models"]] == ["ucm", "eucm"] and "choice" not in doc
     assert "cv_rms_px" in capsys.readouterr().out
 
 
@@ -156,3 +160,57 @@ def test_the_eucm_seed_is_computed_once_per_set_of_frames(obs, monkeypatch):
 def test_fixed_applies_to_the_comparison_too(obs):
     rows = compare_models(obs, ["eucm", "ucm"], folds=4, fixed={"eucm": ["beta"]})
     assert rows[0]["params"]["beta"] == 1.0 and rows[0]["n_params"] == 5
+
+
+# --- model="auto" ---------------------------------------------------------------------------------------
+
+def test_auto_calibrates_the_model_with_the_lowest_cross_validated_error(obs, tmp_path):
+    out = tmp_path / "out"
+    result = calibrate(obs, model="auto", compare=["ucm", "eucm"], folds=4, out=out, log=lambda m: None)
+    assert result.camera.model == "eucm" and result.choice["model"] == "eucm"
+    ucm, eucm = result.comparison
+    assert result.choice["runner_up"] == "ucm"
+    assert result.choice["margin_px"] == pytest.approx(ucm["cv_rms_px"] - eucm["cv_rms_px"]) and eucm["cv_rms_px"] > 0
+    cam, extra = load_with_extra(out / "camera.yaml")
+    assert cam.model == "eucm" and "eucm" in extra["calibration"]["model_choice"]
+    assert json.loads((out / "comparison.json").read_text())["choice"]["model"] == "eucm"
+
+
+def test_auto_compares_every_registered_model_by_default(obs, monkeypatch):
+    import conica.calib.calibrate as pipeline
+
+    asked = []
+    real = pipeline.compare_models
+
+    def cheaper(o, models, **kwargs):  # the two that tell the lens apart, to keep the test fast
+        asked.append(list(models))
+        return real(o, ["ucm", "eucm"], **kwargs)
+
+    monkeypatch.setattr(pipeline, "compare_models", cheaper)
+    result = calibrate(obs, model="auto", folds=3, log=lambda m: None)
+    assert asked == [list(conica.MODELS)] and result.camera.model == "eucm"
+
+
+def test_cli_auto_prints_the_table_and_the_choice(obs, tmp_path, capsys):
+    write_corners_json(obs.subset(range(12)), tmp_path / "c.json")
+    out = tmp_path / "out"
+    assert main(["calibrate", str(tmp_path / "c.json"), "--out", str(out), "--model", "auto",
+                 "--compare", "ucm,eucm", "--folds", "3"]) == 0
+    printed = capsys.readouterr().out
+    assert "cv_rms_px" in printed and "model chosen: eucm" in printed
+    assert load_with_extra(out / "camera.yaml")[0].model == "eucm"
+
+
+def _row(model, cv_rms, cv_invalid=0):
+    return {"model": model, "n_params": 6, "rms_px": cv_rms, "cv_rms_px": cv_rms, "cv_invalid": cv_invalid}
+
+
+def test_a_model_that_leaves_held_out_corners_unprojected_is_not_chosen():
+    choice = choose_model([_row("eucm", 0.40), _row("pinhole", 0.35, cv_invalid=12), _row("ucm", 0.45)])
+    assert choice["model"] == "eucm" and choice["runner_up"] == "ucm"
+    assert choice["margin_px"] == pytest.approx(0.05) and "pinhole (12 held-out corners not projected)" in choice["why"]
+
+
+def test_no_cross_validated_error_means_no_choice():
+    with pytest.raises(CalibrationError, match="cross-validated"):
+        choose_model([dict(_row("eucm", None)), {"model": "ucm", "n_params": 5, "error": "failed"}])

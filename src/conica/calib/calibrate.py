@@ -14,8 +14,12 @@
 3. Another model starts from the seed: its parameters fitted to the solved
    EUCM over the angles the board covered, the seed's poses and inliers, and
    is solved the same way.
-4. With ``compare``, every model of the list on the same frames, with a
-   cross-validated error (:mod:`conica.calib.compare`), sharing the seeds.
+4. With ``compare``, every model of the list on the same frames and
+   corners, with a cross-validated error (:mod:`conica.calib.compare`),
+   sharing the seeds. With ``model="auto"``, the models are compared first
+   (every registered model, or the ``compare`` list) and the one with the
+   lowest cross-validated error is calibrated
+   (:func:`conica.calib.compare.choose_model`, which says why).
 5. Results: the camera, the standard deviations of its parameters, the
    residual statistics (Table I), per-frame errors; written to a folder as
    one transaction by :func:`conica.calib.output.write_results` when ``out``
@@ -32,14 +36,14 @@ logged and written with it (:mod:`conica.calib.sanity`).
 from __future__ import annotations
 
 import os
-from typing import Callable, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from ..errors import CalibrationError, InputError
 from ..models import MODELS, model_class
 from ..targets import Checkerboard
-from .compare import DEFAULT_FOLDS, compare_models
+from .compare import DEFAULT_FOLDS, choose_model, compare_models
 from .corners_io import CORNER_SUFFIXES, read_corner_files
 from .extract import extract_corners, warn_to_stderr
 from .fit import STATUS_NAMES, Fit
@@ -50,9 +54,11 @@ from .result import CalibrationResult, FrameReport
 from .sanity import check_corners_inside, result_warnings
 from .seeds import Fixed, Seeds, fixed_parameters, model_fit
 
-__all__ = ["calibrate", "calibrate_observations", "load_observations", "MIN_FRAMES"]
+__all__ = ["calibrate", "calibrate_observations", "load_observations", "MIN_FRAMES", "AUTO"]
 
 MIN_FRAMES = 3
+#: The model name that asks for the model with the lowest cross-validated error.
+AUTO = "auto"
 PathLike = Union[str, os.PathLike]
 
 
@@ -173,23 +179,30 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
     ----------
     inputs : paths, or :class:`~conica.calib.observations.Observations`
     board : the checkerboard in the images (not needed for corner files)
-    model : a registered model name (``conica.MODELS``)
+    model : a registered model name (``conica.MODELS``), or ``"auto"``: the
+        model of ``compare`` (default: every registered model) with the lowest
+        cross-validated error (``result.choice`` says why)
     out : folder for camera.yaml, residuals.csv, corners.json (and
         comparison.json), written together as one transaction; an existing
         result folder is replaced only with ``force``
     compare : models to fit on the same corners as well, side by side with a
         cross-validated error (``result.comparison``, one row per model)
     folds : cross-validation folds for ``compare`` (default 5)
-    fixed : parameter names held at their initial value, for ``model``, or a
-        mapping of model name to names for any model (default: each model's
-        default_fixed); applied to the comparison too
+    fixed : parameter names held at their initial value, for ``model`` (for
+        every compared model with ``"auto"``), or a mapping of model name to
+        names for any model (default: each model's default_fixed); applied
+        to the comparison too
     dsc : the BabelCalib target file for ``.orpc`` inputs (default: found beside them)
     jobs, quiet, use_cache : detection threads, no progress bar, detection cache
     threads : solver threads
     """
-    for name in [model, *compare]:
+    auto = model == AUTO
+    candidates = list(compare or MODELS) if auto else [model, *compare]
+    for name in candidates:
         model_class(name)
-    for name in {model, *compare}:
+    if auto and fixed is not None and not isinstance(fixed, Mapping):
+        fixed = {name: list(fixed) for name in candidates}
+    for name in set(candidates):
         fixed_parameters(name, fixed, model)
     if out is not None:
         check_output(out, force, inputs=[] if isinstance(inputs, Observations) else inputs)
@@ -197,10 +210,17 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
         inputs, board, dsc=dsc, jobs=jobs, quiet=quiet, use_cache=use_cache, log=log)
     fixed_eucm = fixed_parameters("eucm", fixed, model)
     seeds = Seeds(obs, fixed_eucm, threads)
-    result = calibrate_observations(obs, model, fixed=fixed, threads=threads, seeds=seeds, log=log)
-    if compare:
-        result.comparison = compare_models(obs, compare, folds=DEFAULT_FOLDS if folds is None else folds,
-                                           fixed=fixed, calibrated=model, threads=threads, seeds=seeds)
+    folds = DEFAULT_FOLDS if folds is None else folds
+    if auto:
+        rows = compare_models(obs, candidates, folds=folds, fixed=fixed, threads=threads, seeds=seeds)
+        choice = choose_model(rows)
+        result = calibrate_observations(obs, choice["model"], fixed=fixed, threads=threads, seeds=seeds, log=log)
+        result.comparison, result.choice = rows, choice
+    else:
+        result = calibrate_observations(obs, model, fixed=fixed, threads=threads, seeds=seeds, log=log)
+        if compare:
+            result.comparison = compare_models(obs, compare, folds=folds, fixed=fixed, calibrated=model,
+                                               threads=threads, seeds=seeds)
     if out is not None:
         write_results(result, obs, out, force=force, inputs=[] if isinstance(inputs, Observations) else inputs)
     return result

@@ -25,7 +25,9 @@ so that no model can look better by discarding its own misfits:
   gross corner errors do not move), and ``cv_invalid`` counts the held-out
   corners the model cannot project or whose frame it cannot pose.
 
-A model that cannot be calibrated on the data gets an ``error`` instead of numbers.
+:func:`choose_model` picks the model with the lowest ``cv_rms_px`` among
+those that project every held-out corner. A model that cannot be
+calibrated on the data gets an ``error`` instead of numbers.
 """
 
 from __future__ import annotations
@@ -42,7 +44,8 @@ from .initial import frame_poses
 from .observations import Observations
 from .seeds import Fixed, Seeds, common_fits, fixed_parameters
 
-__all__ = ["compare_models", "cross_validate", "comparison_json", "comparison_table", "DEFAULT_FOLDS"]
+__all__ = ["compare_models", "cross_validate", "choose_model", "comparison_json", "comparison_table",
+           "DEFAULT_FOLDS"]
 
 DEFAULT_FOLDS = 5
 #: The cross-validation of fewer frames than this: every fold must leave 3 to fit on.
@@ -132,9 +135,56 @@ def compare_models(obs: Observations, models: Sequence[str], folds: int = DEFAUL
     return rows
 
 
-def comparison_json(rows: List[Dict[str, object]], run: str) -> str:
-    """The text of comparison.json: ``{"run": run, "models": rows}``."""
-    return json.dumps({"run": run, "models": rows}, indent=1) + "\n"
+def choose_model(rows: List[Dict[str, object]]) -> Dict[str, object]:
+    """The model of ``rows`` with the lowest ``cv_rms_px`` among those with
+    the fewest ``cv_invalid`` (a model that cannot project some held-out
+    corners is judged on fewer of them, so it is chosen only when none can):
+    ``{"model", "rule", "cv_rms_px", "runner_up", "margin_px", "why"}``.
+    Raises CalibrationError when no row has a cross-validated error."""
+    usable = [r for r in rows if r.get("cv_rms_px") is not None]
+    if not usable:
+        reasons = "; ".join(f"{r['model']}: {r.get('error') or r.get('cv_error') or 'too few frames'}" for r in rows)
+        raise CalibrationError("no model has a cross-validated error to choose by (it needs at least 4 frames the "
+                               f"EUCM seed used): {reasons}")
+    fewest = min(r["cv_invalid"] for r in usable)
+    ranked = sorted((r for r in usable if r["cv_invalid"] == fewest), key=lambda r: r["cv_rms_px"])
+    best = ranked[0]
+    rule = "lowest cv_rms_px" + (f" of the models with the fewest held-out corners not projected ({fewest})"
+                                 if any(r["cv_invalid"] for r in usable) else "")
+    choice: Dict[str, object] = {"model": best["model"], "rule": rule, "cv_rms_px": best["cv_rms_px"],
+                                 "runner_up": None, "margin_px": None}
+    why = f"{best['model']}: {rule}, {best['cv_rms_px']:.4f} px"
+    if len(ranked) > 1:
+        second = ranked[1]
+        choice["runner_up"], choice["margin_px"] = second["model"], second["cv_rms_px"] - best["cv_rms_px"]
+        why += (f", {choice['margin_px']:.4f} px ({100 * choice['margin_px'] / second['cv_rms_px']:.1f} %) below "
+                f"{second['model']}'s {second['cv_rms_px']:.4f} px")
+    ranked_names = {r["model"] for r in ranked}
+    left = [f"{r['model']} ({_unranked(r)})" for r in rows if r["model"] not in ranked_names]
+    if left:
+        why += "; not ranked: " + ", ".join(left)
+    choice["why"] = why
+    return choice
+
+
+def _unranked(row: Dict[str, object]) -> str:
+    """Why :func:`choose_model` did not rank ``row``."""
+    if "error" in row:
+        return "not fitted"
+    if "cv_error" in row:
+        return "its cross-validation failed"
+    if row.get("cv_rms_px") is None:
+        return "too few frames"
+    return f"{row['cv_invalid']} held-out corners not projected"
+
+
+def comparison_json(rows: List[Dict[str, object]], run: str, choice: Optional[Dict[str, object]] = None) -> str:
+    """The text of comparison.json: ``{"run": run, "models": rows}``, and
+    ``"choice"`` (:func:`choose_model`) where the model was chosen."""
+    doc: Dict[str, object] = {"run": run, "models": rows}
+    if choice is not None:
+        doc["choice"] = choice
+    return json.dumps(doc, indent=1) + "\n"
 
 
 def comparison_table(rows: List[Dict[str, object]]) -> str:

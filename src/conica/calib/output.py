@@ -4,12 +4,14 @@
 (parameter -> standard deviation; absent, with the reason in
 ``calibration.covariance``, where the covariance could not be computed) and a
 ``calibration`` block (residual statistics, frames and corners used,
-outliers, solve time, board, warnings, tool, date, run). ``DIR/residuals.csv``: one
+outliers, solve time, board, warnings, the model choice of ``model="auto"``,
+tool, date, run). ``DIR/residuals.csv``: one
 line per corner, ``image, id, u, v, du, dv, status`` with du, dv = projected
 - observed in pixels and status one of inlier, outlier, invalid (does not
 project), frame-rejected. ``DIR/corners.json``: the corners (conica's corner
 file), so the same data can be solved again with another model without
-detection. ``DIR/comparison.json`` with a comparison.
+detection. ``DIR/comparison.json`` with a comparison (and the choice of
+``model="auto"``).
 
 The folder is one transaction (:func:`conica.atomic.replaced_folder`): every
 file is written into a new folder beside DIR, which then takes DIR's place
@@ -91,6 +93,8 @@ def calibration_block(result: CalibrationResult, run: str) -> dict:
     }
     if not result.stddev:
         block["covariance"] = result.covariance_message or "not computed"
+    if result.choice is not None:
+        block["model_choice"] = str(result.choice["why"])
     return block
 
 
@@ -114,7 +118,7 @@ def write_results(result: CalibrationResult, obs: Observations, out: PathLike, f
             write_text_atomic(staging / "residuals.csv", _residuals_csv(result))
             write_corners_json(obs, staging / "corners.json")
             if result.comparison is not None:
-                write_text_atomic(staging / "comparison.json", comparison_json(result.comparison, run))
+                write_text_atomic(staging / "comparison.json", comparison_json(result.comparison, run, result.choice))
             save(result.camera, staging / "camera.yaml", **({"stddev": dict(result.stddev)} if result.stddev else {}),
                  calibration=calibration_block(result, run))
     except ConicaError:

@@ -54,5 +54,7 @@ class CalibrationResult:
     covariance_message: str = ""  #: "ok", or why there is no covariance (and so no stddev)
     #: with ``compare``: one row per model (conica.calib.compare.compare_models)
     comparison: Optional[List[Dict[str, object]]] = None
+    #: with ``model="auto"``: which model was chosen and why (conica.calib.compare.choose_model)
+    choice: Optional[Dict[str, object]] = None
     #: what makes the result suspect though it may be right (conica.calib.sanity)
     warnings: List[str] = field(default_factory=list)

@@ -1,11 +1,11 @@
-"""``conica calibrate IMAGES_OR_DIRS... --cols C --rows R --square S --model M --out DIR``."""
+"""``conica calibrate IMAGES_OR_DIRS... --cols C --rows R --square S --model M|auto --out DIR``."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from ..calib.calibrate import calibrate
+from ..calib.calibrate import AUTO, calibrate
 from ..calib.compare import DEFAULT_FOLDS, comparison_table
 from ..calib.output import frame_table, summary
 from ..errors import InputError, TargetError
@@ -45,7 +45,9 @@ def run(args: argparse.Namespace) -> int:
     if result.comparison is not None:
         print()
         print(comparison_table(result.comparison))
-    written = ["camera.yaml", "residuals.csv", "corners.json"] + (["comparison.json"] if compare else [])
+    if result.choice is not None:
+        print(f"model chosen: {result.choice['why']}")
+    written = ["camera.yaml", "residuals.csv", "corners.json"] + (["comparison.json"] if result.comparison else [])
     print(f"wrote {out}/: {', '.join(written)}")
     return 0
 
@@ -68,15 +70,18 @@ def register(sub) -> None:
     p.add_argument("--cols", type=int, help="inner corners per row (OpenCV's patternSize width)")
     p.add_argument("--rows", type=int, help="inner corners per column")
     p.add_argument("--square", type=float, help="side of a square, metres")
-    p.add_argument("--model", default="eucm", help=f"camera model: {', '.join(MODELS)} (default: %(default)s)")
+    p.add_argument("--model", default="eucm",
+                   help=f"camera model: {', '.join(MODELS)}, or {AUTO}: the model with the lowest cross-validated "
+                        "RMS of those of --compare (default: all), chosen after comparing them on the same corners "
+                        "(default: %(default)s)")
     p.add_argument("--out", required=True, metavar="DIR", help="folder for the results (created if needed)")
     p.add_argument("--force", action="store_true", help="replace DIR when it holds an earlier calibration")
     p.add_argument("--compare", metavar="M1,M2,...",
                    help="also fit these models on the same corners (the EUCM fit's inliers) and write "
                         "DIR/comparison.json (sigma, RMS, solve time and a cross-validated RMS over every held-out "
                         "corner per model)")
-    p.add_argument("--folds", type=int, default=DEFAULT_FOLDS, help="cross-validation folds for --compare "
-                                                                     "(default: %(default)s)")
+    p.add_argument("--folds", type=int, default=DEFAULT_FOLDS, help="cross-validation folds for --compare and "
+                                                                     "--model auto (default: %(default)s)")
     p.add_argument("--fix", metavar="P1,P2,...|none",
                    help="parameters to hold at their initial value (default: the pinhole's k4,k5,k6; "
                         "'none' frees all)")
