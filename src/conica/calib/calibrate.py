@@ -76,8 +76,9 @@ def load_observations(inputs: Sequence[PathLike], board: Optional[Checkerboard] 
     corner_files = [f for f in files if f.suffix.lower() in CORNER_SUFFIXES]
     if corner_files:
         if len(corner_files) != len(files):
-            raise InputError("give either images or corner files, not both "
-                             f"({corner_files[0]} is a corner file, {next(f for f in files if f not in corner_files)} is not)")
+            other = next(f for f in files if f not in corner_files)
+            raise InputError(f"give either images or corner files, not both ({corner_files[0]} is a corner file, "
+                             f"{other} is not)")
         obs = read_corner_files(corner_files, dsc=dsc)
         if board is not None and board != obs.board:
             log(f"the corner files' board {obs.board.cols}x{obs.board.rows} ({obs.board.square} m) "
@@ -144,7 +145,8 @@ def _result(obs: Observations, model: str, fit: Fit, fixed: Tuple[str, ...], fra
         mine = frame_index == k
         if used[k]:
             n_in = int((mine & inlier).sum())
-            frames.append(FrameReport(frame.name, frame.ids.size, n_in, float(np.sqrt(np.mean(sq[mine & inlier]))), "used"))
+            rms = float(np.sqrt(np.mean(sq[mine & inlier])))
+            frames.append(FrameReport(frame.name, frame.ids.size, n_in, rms, "used"))
         else:
             why = fit.frame_rejected[k] or "no initial pose could be fitted to its corners"
             frames.append(FrameReport(frame.name, frame.ids.size, 0, float("nan"), why))

@@ -147,7 +147,8 @@ def summary(result: CalibrationResult) -> str:
         lines.append(f"  {name:<6} {value:14.6f}{tag}")
     if not result.stddev:
         lines.append(f"  no standard deviations: {result.covariance_message or 'not computed'}")
-    lines.append(f"rms {result.rms_px:.4f} px, sigma_x {result.sigma_px[0]:.4f} px, sigma_y {result.sigma_px[1]:.4f} px")
+    lines.append(f"rms {result.rms_px:.4f} px, sigma_x {result.sigma_px[0]:.4f} px, "
+                 f"sigma_y {result.sigma_px[1]:.4f} px")
     lines.append(f"frames {result.frames_used} of {result.frames_total}, corners {result.corners_used}, "
                  f"outliers: {result.outliers['corners']} corners, {result.outliers['frames']} frames "
                  f"(threshold {result.outliers['threshold_px']:.2f} px); solve {result.solve_s:.3f} s")
