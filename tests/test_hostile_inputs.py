@@ -239,7 +239,7 @@ def test_an_orpc_file_with_bad_values_is_refused(tmp_path, old, new):
 def undistort_setup(tmp_path):
     camera = conica.EUCM(fu=120.0, fv=120.0, u0=79.5, v0=59.5, alpha=0.6, beta=1.0, size=(160, 120))
     camera_file = tmp_path / "camera.yaml"
-    camera.save(camera_file)
+    conica.save(camera, camera_file)
     image = tmp_path / "a.png"
     cv2.imwrite(str(image), np.zeros((120, 160), np.uint8))
     return camera_file, image, tmp_path / "out"

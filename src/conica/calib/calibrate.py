@@ -1,7 +1,10 @@
 """The calibration pipeline: images or corner files in, a camera out.
 
 1. Corners: detected in the images (:mod:`conica.calib.extract`, cached) or
-   read from corner files (:mod:`conica.calib.corners_io`).
+   read from corner files (:mod:`conica.calib.corners_io`). A frame that
+   repeats another's corners exactly (a copy of an image, a corner file
+   named twice) is one view: the first is kept, the others are named in a
+   warning and in ``skipped``.
 2. The seed, once per set of frames (:class:`Seeds`): the EUCM initial
    approximation with no user guess (:mod:`conica.calib.initial`), then the
    robust EUCM fit jointly with all poses (:func:`conica.calib.fit.robust_fit`,
@@ -11,30 +14,36 @@
 3. Another model starts from the seed: its parameters fitted to the solved
    EUCM over the angles the board covered, the seed's poses and inliers, and
    is solved the same way.
-4. With ``compare``, every model of the list on the same frames, with a
-   cross-validated error (:mod:`conica.calib.compare`), sharing the seeds.
+4. With ``compare``, every model of the list on the same frames and
+   corners, with a cross-validated error (:mod:`conica.calib.compare`),
+   sharing the seeds. With ``model="auto"``, the models are compared first
+   (every registered model, or the ``compare`` list) and the one with the
+   lowest cross-validated error is calibrated
+   (:func:`conica.calib.compare.choose_model`, which says why).
 5. Results: the camera, the standard deviations of its parameters, the
    residual statistics (Table I), per-frame errors; written to a folder as
    one transaction by :func:`conica.calib.output.write_results` when ``out``
    is given.
 
 What makes a calibration impossible (no corners, fewer than 3 usable
-frames, a solve that does not converge) raises
-:class:`~conica.errors.CalibrationError`, and bad inputs
-:class:`~conica.errors.InputError`, before anything is written.
+frames, a solve that does not converge, a result no camera could have)
+raises :class:`~conica.errors.CalibrationError`, and bad inputs (a corner
+outside the image) :class:`~conica.errors.InputError`, before anything is
+written; a result that may be right but is suspect carries warnings,
+logged and written with it (:mod:`conica.calib.sanity`).
 """
 
 from __future__ import annotations
 
 import os
-from typing import Callable, List, Optional, Sequence, Tuple, Union
+from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from ..errors import CalibrationError, InputError
 from ..models import MODELS, model_class
 from ..targets import Checkerboard
-from .compare import DEFAULT_FOLDS, compare_models
+from .compare import DEFAULT_FOLDS, choose_model, compare_models
 from .corners_io import CORNER_SUFFIXES, read_corner_files
 from .extract import extract_corners, warn_to_stderr
 from .fit import STATUS_NAMES, Fit
@@ -42,11 +51,14 @@ from .images import list_inputs
 from .observations import Observations
 from .output import check_output, write_results
 from .result import CalibrationResult, FrameReport
+from .sanity import check_corners_inside, result_warnings
 from .seeds import Fixed, Seeds, fixed_parameters, model_fit
 
-__all__ = ["calibrate", "calibrate_observations", "load_observations", "MIN_FRAMES"]
+__all__ = ["calibrate", "calibrate_observations", "load_observations", "MIN_FRAMES", "AUTO"]
 
 MIN_FRAMES = 3
+#: The model name that asks for the model with the lowest cross-validated error.
+AUTO = "auto"
 PathLike = Union[str, os.PathLike]
 
 
@@ -64,34 +76,59 @@ def load_observations(inputs: Sequence[PathLike], board: Optional[Checkerboard] 
     corner_files = [f for f in files if f.suffix.lower() in CORNER_SUFFIXES]
     if corner_files:
         if len(corner_files) != len(files):
-            raise InputError("give either images or corner files, not both "
-                             f"({corner_files[0]} is a corner file, {next(f for f in files if f not in corner_files)} is not)")
+            other = next(f for f in files if f not in corner_files)
+            raise InputError(f"give either images or corner files, not both ({corner_files[0]} is a corner file, "
+                             f"{other} is not)")
         obs = read_corner_files(corner_files, dsc=dsc)
         if board is not None and board != obs.board:
             log(f"the corner files' board {obs.board.cols}x{obs.board.rows} ({obs.board.square} m) "
                 "is used, not the one given")
-        return obs
+        return _usable(obs, log)
     if board is None:
         raise InputError(f"{files[0]} is an image: images need the board's columns, rows and square size")
-    return extract_corners(files, board, jobs=jobs, quiet=quiet, use_cache=use_cache, log=log)
+    return _usable(extract_corners(files, board, jobs=jobs, quiet=quiet, use_cache=use_cache, log=log), log)
+
+
+def _usable(obs: Observations, log: Callable[[str], None]) -> Observations:
+    """``obs`` with every view once (step 1 of the module text); ``obs``
+    itself when it needs no change. Raises InputError for a corner outside the image."""
+    check_corners_inside(obs)
+    obs, copies = obs.without_copies()
+    if copies:
+        log(f"{len(copies)} frames repeat another frame's corners exactly and are counted once: "
+            + ", ".join(f"{c} (as {o})" for c, o in copies))
+    return obs
 
 
 def calibrate_observations(obs: Observations, model: str = "eucm", *, fixed: Fixed = None,
-                           seeds: Optional[Seeds] = None) -> CalibrationResult:
-    """Calibrates ``model`` from corner observations (steps 2-3 of the
+                           seeds: Optional[Seeds] = None,
+                           log: Callable[[str], None] = warn_to_stderr) -> CalibrationResult:
+    """Calibrates ``model`` from corner observations (steps 1-3 of the
     module text). ``seeds`` shares the EUCM fits with other calls on the same ``obs``."""
     model_class(model)
     fixed_names = fixed_parameters(model, fixed, model)
+    obs = _usable(obs, log)
     frames_total = len(obs.frames) + len(obs.no_board)
     if len(obs.frames) < MIN_FRAMES:
         raise CalibrationError(f"only {len(obs.frames)} of {frames_total} frames have corners; "
                                f"a calibration needs at least {MIN_FRAMES}"
-                               + (f" (no board found in: {', '.join(obs.no_board)})" if obs.no_board else ""))
+                               + (f" (no board found in: {', '.join(obs.no_board)})" if obs.no_board else "")
+                               + (f" (skipped: {_first(obs.skipped)})" if obs.skipped else ""))
     fixed_eucm = fixed_parameters("eucm", fixed, model)
     if seeds is None or seeds.obs is not obs or seeds.fixed_eucm != fixed_eucm:
         seeds = Seeds(obs, fixed_eucm)
     fit = model_fit(model, seeds, range(len(obs.frames)), fixed_names)
-    return _result(obs, model, fit, fixed_names, frames_total)
+    result = _result(obs, model, fit, fixed_names, frames_total)
+    result.warnings = result_warnings(result)
+    for warning in result.warnings:
+        log(warning)
+    return result
+
+
+def _first(skipped: Dict[str, str], count: int = 3) -> str:
+    """The first ``count`` skipped inputs and why, for a message."""
+    items = [f"{name}: {why}" for name, why in list(skipped.items())[:count]]
+    return "; ".join(items) + (f"; and {len(skipped) - count} more" if len(skipped) > count else "")
 
 
 def _result(obs: Observations, model: str, fit: Fit, fixed: Tuple[str, ...], frames_total: int) -> CalibrationResult:
@@ -108,7 +145,8 @@ def _result(obs: Observations, model: str, fit: Fit, fixed: Tuple[str, ...], fra
         mine = frame_index == k
         if used[k]:
             n_in = int((mine & inlier).sum())
-            frames.append(FrameReport(frame.name, frame.ids.size, n_in, float(np.sqrt(np.mean(sq[mine & inlier]))), "used"))
+            rms = float(np.sqrt(np.mean(sq[mine & inlier])))
+            frames.append(FrameReport(frame.name, frame.ids.size, n_in, rms, "used"))
         else:
             why = fit.frame_rejected[k] or "no initial pose could be fitted to its corners"
             frames.append(FrameReport(frame.name, frame.ids.size, 0, float("nan"), why))
@@ -143,33 +181,47 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
     ----------
     inputs : paths, or :class:`~conica.calib.observations.Observations`
     board : the checkerboard in the images (not needed for corner files)
-    model : a registered model name (``conica.MODELS``)
+    model : a registered model name (``conica.MODELS``), or ``"auto"``: the
+        model of ``compare`` (default: every registered model) with the lowest
+        cross-validated error (``result.choice`` says why)
     out : folder for camera.yaml, residuals.csv, corners.json (and
         comparison.json), written together as one transaction; an existing
         result folder is replaced only with ``force``
     compare : models to fit on the same corners as well, side by side with a
         cross-validated error (``result.comparison``, one row per model)
     folds : cross-validation folds for ``compare`` (default 5)
-    fixed : parameter names held at their initial value, for ``model``, or a
-        mapping of model name to names for any model (default: each model's
-        default_fixed); applied to the comparison too
+    fixed : parameter names held at their initial value, for ``model`` (for
+        every compared model with ``"auto"``), or a mapping of model name to
+        names for any model (default: each model's default_fixed); applied
+        to the comparison too
     dsc : the BabelCalib target file for ``.orpc`` inputs (default: found beside them)
     jobs, quiet, use_cache : detection threads, no progress bar, detection cache
     """
-    for name in [model, *compare]:
+    auto = model == AUTO
+    candidates = list(compare or MODELS) if auto else [model, *compare]
+    for name in candidates:
         model_class(name)
-    for name in {model, *compare}:
+    if auto and fixed is not None and not isinstance(fixed, Mapping):
+        fixed = {name: list(fixed) for name in candidates}
+    for name in set(candidates):
         fixed_parameters(name, fixed, model)
     if out is not None:
         check_output(out, force, inputs=[] if isinstance(inputs, Observations) else inputs)
-    obs = inputs if isinstance(inputs, Observations) else load_observations(
+    obs = _usable(inputs, log) if isinstance(inputs, Observations) else load_observations(
         inputs, board, dsc=dsc, jobs=jobs, quiet=quiet, use_cache=use_cache, log=log)
     fixed_eucm = fixed_parameters("eucm", fixed, model)
     seeds = Seeds(obs, fixed_eucm)
-    result = calibrate_observations(obs, model, fixed=fixed, seeds=seeds)
-    if compare:
-        result.comparison = compare_models(obs, compare, folds=DEFAULT_FOLDS if folds is None else folds,
-                                           fixed=fixed, calibrated=model, seeds=seeds)
+    folds = DEFAULT_FOLDS if folds is None else folds
+    if auto:
+        rows = compare_models(obs, candidates, folds=folds, fixed=fixed, seeds=seeds)
+        choice = choose_model(rows)
+        result = calibrate_observations(obs, choice["model"], fixed=fixed, seeds=seeds, log=log)
+        result.comparison, result.choice = rows, choice
+    else:
+        result = calibrate_observations(obs, model, fixed=fixed, seeds=seeds, log=log)
+        if compare:
+            result.comparison = compare_models(obs, compare, folds=folds, fixed=fixed, calibrated=model,
+                                               seeds=seeds)
     if out is not None:
         write_results(result, obs, out, force=force, inputs=[] if isinstance(inputs, Observations) else inputs)
     return result
