@@ -7,6 +7,11 @@ another size than the others are not errors: they are named in
 ``Observations.skipped`` with the reason; images with no board are listed
 in ``Observations.no_board``; both are reported through ``log``.
 
+Each detection is put into the cache as soon as it is done. On Ctrl-C
+(KeyboardInterrupt) the images still queued are dropped, the ones being
+detected finish and are cached too, and the interrupt goes on to the
+caller: a second run starts where the first stopped.
+
 The workers are threads: OpenCV's decoding and detection release the GIL,
 so they run on every core. A process pool was tried first and dropped: a
 forked worker of a process whose OpenCV threads were already running hung
@@ -20,7 +25,7 @@ from __future__ import annotations
 import os
 import sys
 from collections import Counter
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
@@ -45,27 +50,46 @@ def _detect_bytes(data: bytes, name: str, board: Checkerboard) -> Result:
     return detect_checkerboard(gray, board), (gray.shape[1], gray.shape[0])
 
 
-def _detect_all(todo: Dict[str, Tuple[str, bytes]], board: Checkerboard, jobs: int,
-                progress: Progress) -> Dict[str, object]:
-    """key -> Result or ImageReadError, for the images in ``todo`` (key -> (name, bytes))."""
-    out: Dict[str, object] = {}
+def _detect_all(todo: Dict[str, Tuple[str, bytes]], board: Checkerboard, jobs: int, progress: Progress,
+                keep: Callable[[str, object], None]) -> None:
+    """Detects the images in ``todo`` (key -> (name, bytes)) and hands each
+    Result, or ImageReadError, to ``keep(key, result)`` as soon as it is
+    done. If the wait is interrupted (Ctrl-C) or a detection fails, the
+    queued images are cancelled, the running ones finish and are kept
+    too, and the exception goes on."""
     if jobs <= 1 or len(todo) <= 1:
         for key, (name, data) in todo.items():
             try:
-                out[key] = _detect_bytes(data, name, board)
+                result: object = _detect_bytes(data, name, board)
             except ImageReadError as e:
-                out[key] = e
+                result = e
+            keep(key, result)
             progress.advance()
-        return out
-    with ThreadPoolExecutor(max_workers=jobs) as pool:
-        futures = {key: pool.submit(_detect_bytes, data, name, board) for key, (name, data) in todo.items()}
-        for key, fut in futures.items():
-            try:
-                out[key] = fut.result()
-            except ImageReadError as e:
-                out[key] = e
-            progress.advance()
-    return out
+        return
+    kept = set()
+
+    def collect(key: str, future: Future) -> None:
+        try:
+            result: object = future.result()
+        except ImageReadError as e:
+            result = e
+        keep(key, result)
+        kept.add(key)  # after keep: an interrupt inside keep() is kept again below
+        progress.advance()
+
+    pool = ThreadPoolExecutor(max_workers=jobs)
+    futures = {pool.submit(_detect_bytes, data, name, board): key for key, (name, data) in todo.items()}
+    try:
+        for future in as_completed(futures):
+            collect(futures[future], future)
+    except BaseException:
+        pool.shutdown(wait=True, cancel_futures=True)
+        for future, key in futures.items():
+            if key not in kept and future.done() and not future.cancelled() and future.exception() is None:
+                collect(key, future)
+        raise
+    finally:
+        pool.shutdown(wait=True)
 
 
 def extract_corners(images: Sequence[Path], board: Checkerboard, *, jobs: Optional[int] = None,
@@ -101,12 +125,13 @@ def extract_corners(images: Sequence[Path], board: Checkerboard, *, jobs: Option
         else:
             todo[key] = (name, data)
 
+    def keep(key: str, result: object) -> None:
+        results[key] = result
+        if use_cache and not isinstance(result, ImageReadError):
+            cache.put(key, board, result)  # at once, so that an interrupted run keeps it
+
     with Progress(len(todo), "detecting corners", quiet=quiet) as bar:
-        fresh = _detect_all(todo, board, jobs, bar)
-    for key, res in fresh.items():
-        results[key] = res
-        if use_cache and not isinstance(res, ImageReadError):
-            cache.put(key, board, res)
+        _detect_all(todo, board, jobs, bar, keep)
 
     usable = [(name, results[key]) for name, key in keys]
     sizes = Counter(res[1] for _, res in usable if not isinstance(res, ImageReadError))
