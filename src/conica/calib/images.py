@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import List, Sequence, Tuple, Union
+from typing import List, Optional, Sequence, Tuple, Union
 
 import cv2
 import numpy as np
@@ -27,6 +27,9 @@ IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".pgm", ".ppm", ".pnm", ".bmp", ".tif
 
 #: Percentiles of a 16-bit image's values that map to black and white.
 _STRETCH_PERCENTILES = (0.1, 99.9)
+#: The most memory decoding takes, per pixel: a 16-bit colour image (6 bytes),
+#: its 16-bit gray (2), the float32 stretch (4) and the 8-bit result (1).
+DECODE_BYTES_PER_PIXEL = 13
 
 
 def _to_gray8(image: np.ndarray) -> np.ndarray:
@@ -38,18 +41,23 @@ def _to_gray8(image: np.ndarray) -> np.ndarray:
     lo, hi = np.percentile(image, _STRETCH_PERCENTILES)
     if not hi > lo:
         hi = lo + 1.0
-    scaled = (image.astype(np.float64) - lo) * (255.0 / (hi - lo))
-    return np.clip(np.rint(scaled), 0, 255).astype(np.uint8)
+    scaled = image.astype(np.float32)  # in place from here: 4 bytes a pixel, not float64's three 8-byte copies
+    scaled -= np.float32(lo)
+    scaled *= np.float32(255.0 / (hi - lo))
+    np.clip(scaled, 0, 255, out=scaled)
+    return np.rint(scaled, out=scaled).astype(np.uint8)
 
 
-def decode_gray(data: bytes, name: str) -> np.ndarray:
-    """The 8-bit gray image encoded in ``data`` (the bytes of a file called ``name``)."""
+def decode_gray(data: bytes, name: Optional[str] = None) -> np.ndarray:
+    """The 8-bit gray image encoded in ``data`` (the bytes of a file called
+    ``name``, which the :class:`ImageReadError` names if given)."""
     buf = np.frombuffer(data, dtype=np.uint8)
     image = cv2.imdecode(buf, cv2.IMREAD_UNCHANGED) if buf.size else None
+    where = f"{name}: " if name is not None else ""
     if image is None:
-        raise ImageReadError(f"{name}: not an image that OpenCV can decode")
+        raise ImageReadError(f"{where}not an image that OpenCV can decode")
     if image.dtype not in (np.uint8, np.uint16) or image.ndim not in (2, 3):
-        raise ImageReadError(f"{name}: unsupported image type {image.dtype} with shape {image.shape}")
+        raise ImageReadError(f"{where}unsupported image type {image.dtype} with shape {image.shape}")
     return _to_gray8(image)
 
 
