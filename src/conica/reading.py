@@ -50,12 +50,18 @@ def read_bytes(path: PathLike, max_bytes: int, error: ErrorFactory, what: str = 
         if st.st_size > max_bytes:
             raise error(f"{st.st_size} bytes, {too_big}")
         try:
-            data = f.read(max_bytes + 1)
+            # As many bytes as the file has (a buffer of max_bytes would be
+            # allocated whole), then on in 1 MiB steps if it is still growing.
+            parts = [f.read(st.st_size + 1)]
+            size = len(parts[0])
+            while st.st_size < size <= max_bytes and parts[-1]:
+                parts.append(f.read(min(1 << 20, max_bytes + 1 - size)))
+                size += len(parts[-1])
         except OSError as e:
             raise error(f"cannot read the file ({e.strerror})") from None
-    if len(data) > max_bytes:  # it grew while being read
+    if size > max_bytes:
         raise error(f"grew to {too_big}")
-    return data
+    return parts[0] if len(parts) == 1 else b"".join(parts)
 
 
 def read_text(path: PathLike, max_bytes: int, error: ErrorFactory, what: str = "file") -> str:
