@@ -69,7 +69,8 @@ def _conica(python: str) -> list:
 def _run(python: str, out: Path, cache: Path) -> float:
     env = dict(os.environ, CONICA_CACHE_DIR=str(cache))
     start = time.perf_counter()
-    subprocess.run(_conica(python) + ["calibrate", str(DATA), *BOARD, *COMPARE, "--out", str(out), "--force", "--quiet"],
+    command = ["calibrate", str(DATA), *BOARD, *COMPARE, "--out", str(out), "--force", "--quiet"]
+    subprocess.run(_conica(python) + command,
                    check=True, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     return time.perf_counter() - start
 

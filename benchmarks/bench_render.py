@@ -55,11 +55,11 @@ def main() -> None:
     for name in PRESETS:
         lens = preset(name)
         T = sample_poses(lens.camera, DEFAULT_BOARD, 1, rng=0, max_angle=lens.half_fov)[0]
-        setup = best_of(args.repeat, lambda: Renderer(lens.camera, args.supersample, lens.half_fov))
+        setup = best_of(args.repeat, lambda lens=lens: Renderer(lens.camera, args.supersample, lens.half_fov))
         renderer = Renderer(lens.camera, args.supersample, lens.half_fov)
-        frame = best_of(args.repeat, lambda: renderer.render(DEFAULT_BOARD, T, rng=1))
-        single = best_of(args.repeat, lambda: render_board(lens.camera, DEFAULT_BOARD, T, args.supersample,
-                                                           max_angle=lens.half_fov, rng=1))
+        frame = best_of(args.repeat, lambda renderer=renderer, T=T: renderer.render(DEFAULT_BOARD, T, rng=1))
+        single = best_of(args.repeat, lambda lens=lens, T=T: render_board(
+            lens.camera, DEFAULT_BOARD, T, args.supersample, max_angle=lens.half_fov, rng=1))
         w, h = lens.camera.size
         target, verdict = "", ""
         if name == TARGET_PRESET and args.supersample == 3:

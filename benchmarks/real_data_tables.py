@@ -127,7 +127,8 @@ def table_one(results: List[Dict[str, object]]) -> List[str]:
         e = r["eucm"]
         p = e.camera.params_dict()
         lines.append(f"| {r['set'].name} | {e.frames_used} of {e.frames_total} | {e.corners_used} | "
-                     f"{e.sigma_px[0]:.3f} | {e.sigma_px[1]:.3f} | {e.rms_px:.3f} | {p['alpha']:.3f} | {p['beta']:.3f} |")
+                     f"{e.sigma_px[0]:.3f} | {e.sigma_px[1]:.3f} | {e.rms_px:.3f} | {p['alpha']:.3f} | "
+                     f"{p['beta']:.3f} |")
     return lines
 
 
@@ -179,7 +180,8 @@ def page(results: List[Dict[str, object]], folds: int) -> str:
             "As the paper's Table II, on the same corners for every model, plus Double Sphere and KB4. "
             f"`params` counts the free parameters; the cross-validated RMS is {folds}-fold (fit on the other "
             "frames, refit the held-out frames' poses with the intrinsics fixed); T is the Ceres time of all "
-            "outlier rounds and last solve of the model itself (the initial approximation takes about 0.3 s more, and models other than EUCM start from a solved EUCM). OpenCV's functions get every "
+            "outlier rounds and last solve of the model itself (the initial approximation takes about 0.3 s more, "
+            "and models other than EUCM start from a solved EUCM). OpenCV's functions get every "
             "detected corner with no outlier rejection, so their RMS is over slightly more corners than ours "
             "and their time is for one solve.", ""]
     for r in results:
@@ -201,7 +203,8 @@ def page(results: List[Dict[str, object]], folds: int) -> str:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--data", type=Path, default=Path(os.environ.get("CONICA_DATA", REPO.parent / "shared" / "data")))
+    parser.add_argument("--data", type=Path,
+                        default=Path(os.environ.get("CONICA_DATA", REPO.parent / "shared" / "data")))
     parser.add_argument("--output", type=Path, default=REPO / "docs" / "results.md")
     parser.add_argument("--folds", type=int, default=5)
     args = parser.parse_args(argv)

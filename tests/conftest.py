@@ -13,9 +13,9 @@ import os
 from pathlib import Path
 
 import pytest
+from camera_samples import SAMPLES, Sample
 
 import conica
-from camera_samples import SAMPLES, Sample
 
 
 @pytest.fixture(params=list(SAMPLES.values()), ids=list(SAMPLES))

@@ -11,9 +11,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from camera_samples import SAMPLES, samples_of
 
 import conica
-from camera_samples import SAMPLES, samples_of
 from conica.cli import main
 
 FE185 = SAMPLES["eucm-fe185"]  # its image circle is cut by the image: corners outside

@@ -9,9 +9,9 @@ import math
 
 import numpy as np
 import pytest
+from sampling import direction
 
 import conica
-from sampling import direction
 
 # (alpha, beta): Table I's five lenses, then edge cases (alpha in {0, 0.5, 1},
 # beta 0.01, a strong hyperbola and a flat ellipse).

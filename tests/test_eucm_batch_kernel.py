@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from camera_samples import samples_of
 from sampling import plane_pixels, sphere_directions
 

@@ -18,10 +18,10 @@ import cv2
 import numpy as np
 import pycolmap
 import pytest
-
-import conica
 from camera_samples import SAMPLES
 from sampling import ray_angle, sphere_directions
+
+import conica
 
 COLMAP_PIXEL_CENTRE = 0.5
 # Both sides compute the same closed forms in double precision; pixels of up

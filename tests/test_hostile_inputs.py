@@ -12,13 +12,13 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
+from hostile import PROMPT_S, refused_promptly, run_child
 
 import conica
 from conica import Checkerboard
 from conica.calib.corners_io import read_corner_files, read_corners_json, read_dsc
 from conica.cli import main
 from conica.errors import CameraFileError, CornerFileError, InputError, TargetError
-from hostile import PROMPT_S, refused_promptly, run_child
 
 EUCM_FILE = """\
 model: eucm

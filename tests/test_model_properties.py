@@ -9,15 +9,15 @@ from __future__ import annotations
 import math
 import re
 
+import finite_differences as fd
 import numpy as np
 import pytest
+from camera_samples import SAMPLES, samples_of
 from hypothesis import given, settings
 from hypothesis.extra import numpy as hnp
+from sampling import direction, interior_directions, plane_pixels, ray_angle, sphere_directions
 
 import conica
-import finite_differences as fd
-from camera_samples import SAMPLES, samples_of
-from sampling import direction, interior_directions, plane_pixels, ray_angle, sphere_directions
 
 EPS = np.finfo(float).eps
 N_DIRECTIONS = 40_000  # about 1 direction per 0.3 square degrees of the sphere

@@ -12,9 +12,9 @@ import json
 
 import numpy as np
 import pytest
+from sampling import interior_directions, sphere_directions
 
 import conica
-from sampling import interior_directions, sphere_directions
 
 # Both fits reach ~0.2 px residuals on the board corners; they part only
 # where no corner was seen (the far corners of TUM-VI's 195 deg image).

@@ -10,8 +10,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conica.transforms import (compose, inverse, make_pose, pose_rotation, quaternion_from_rotation,
-                               rotation_from_quaternion, rotation_from_rotvec, skew, transform)
+from conica.transforms import (
+    compose,
+    inverse,
+    make_pose,
+    pose_rotation,
+    quaternion_from_rotation,
+    rotation_from_quaternion,
+    rotation_from_rotvec,
+    skew,
+    transform,
+)
 
 HALF = np.sqrt(0.5)
 

@@ -12,9 +12,8 @@ from .calib.calibrate import calibrate
 from .camera_file import load, save
 from .errors import CameraFileError
 from .fov import FieldOfView, field_of_view, max_ray_angle
-from .models import MODELS, CameraModel, model_class
+from .models import EUCM, MODELS, UCM, UCMD, CameraModel, DoubleSphere, KannalaBrandt4, Pinhole, model_class  # noqa: F401  (generated)
 from .targets import Checkerboard
-from .models import DoubleSphere, EUCM, KannalaBrandt4, Pinhole, UCM, UCMD  # noqa: F401  (generated)
 
 __all__ = [
     "Checkerboard", "CameraFileError", "calibrate", "CameraModel", "DoubleSphere", "EUCM", "FieldOfView", "KannalaBrandt4", "MODELS",

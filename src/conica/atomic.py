@@ -64,7 +64,8 @@ def replaced_folder(out: Union[str, os.PathLike], check: Callable[[Path], None] 
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise OutputError(f"{out}: another conica run is writing into {out.parent}; try again when it ends") from None
+            raise OutputError(f"{out}: another conica run is writing into {out.parent}; "
+                              "try again when it ends") from None
         check(out)
         staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".new", dir=out.parent))
         try:

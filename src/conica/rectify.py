@@ -49,8 +49,8 @@ from .atomic import write_bytes_atomic
 from .camera_file import save
 from .errors import ImageReadError, InputError, OutputError
 from .limits import MAX_IMAGE_FILE_BYTES, MAX_VIEW_SIDE, available_memory
+from .models import MODELS, CameraModel
 from .reading import read_bytes
-from .models import CameraModel, MODELS
 
 __all__ = ["View", "PinholeView", "CylindricalView", "EquirectView", "DEFAULT_FOV_DEG", "UndistortResult", "make_view",
            "rectify_maps", "rectify_image", "map_points", "undistort_files"]

@@ -11,11 +11,11 @@ would blur them.
 from __future__ import annotations
 
 import numpy as np
+from calib_synthetic import axis_angle
 
 import conica
 from conica import Checkerboard
-from calib_synthetic import axis_angle
-from conica.transforms import rotation_from_quaternion, quaternion_from_rotation, transform
+from conica.transforms import quaternion_from_rotation, rotation_from_quaternion, transform
 
 WHITE, BLACK, BACKGROUND = 235.0, 20.0, 128.0
 

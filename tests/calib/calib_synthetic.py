@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from conica import Checkerboard, MODELS
+from conica import MODELS, Checkerboard
 from conica.calib.observations import Frame, Observations
 from conica.transforms import quaternion_from_rotation, transform
 

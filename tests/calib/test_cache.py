@@ -12,8 +12,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
-
 from calib_render import small_board_image
+
 from conica import Checkerboard
 from conica.calib.cache import DetectionCache
 from conica.calib.extract import extract_corners

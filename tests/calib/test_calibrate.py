@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from calib_synthetic import lens_observations
+
 from conica import Checkerboard
 from conica.calib.calibrate import calibrate_observations
 from conica.calib.observations import Frame, Observations

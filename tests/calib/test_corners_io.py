@@ -7,11 +7,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from calib_data import shared_data
+
 from conica import Checkerboard
-from conica.calib.corners_io import (CornerFileError, read_corner_files, read_corners_json, read_dsc,
-                                     write_corners_json)
+from conica.calib.corners_io import CornerFileError, read_corner_files, read_corners_json, read_dsc, write_corners_json
 from conica.calib.observations import Frame, Observations
 
 # A 3 x 2 target of 10 mm squares, positions in centimetres from (0.5, 0.5),

@@ -11,10 +11,10 @@ import functools
 import cv2
 import numpy as np
 import pytest
-
-import conica
 from calib_render import render
 from calib_synthetic import axis_angle
+
+import conica
 from conica import Checkerboard
 from conica.calib import detect as detect_module
 from conica.calib.detect import detect_checkerboard
@@ -27,8 +27,8 @@ BOARD = Checkerboard(9, 6, 0.03)
 MEAN_TOL_PX, MAX_TOL_PX = 0.15, 0.5
 
 CAMERAS = {}
-CAMERAS["pinhole"] = conica.Pinhole(fu=420.0, fv=420.0, u0=321.0, v0=238.0, k1=-0.08, k2=0.03, p1=0, p2=0, k3=0, k4=0, k5=0,
-                         k6=0, size=(640, 480))
+CAMERAS["pinhole"] = conica.Pinhole(fu=420.0, fv=420.0, u0=321.0, v0=238.0, k1=-0.08, k2=0.03, p1=0, p2=0, k3=0,
+                                    k4=0, k5=0, k6=0, size=(640, 480))
 CAMERAS["fisheye"] = conica.EUCM(fu=200.0, fv=200.2, u0=322.0, v0=241.0, alpha=0.63, beta=1.02, size=(640, 480))
 
 

@@ -7,9 +7,9 @@ last bits (2e-6 relative on a real set) changed from run to run."""
 from __future__ import annotations
 
 import numpy as np
+from calib_synthetic import make_observations
 
 import conica
-from calib_synthetic import make_observations
 from conica import Checkerboard
 from conica.calib.calibrate import calibrate
 

@@ -6,9 +6,9 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
-
 from calib_render import small_board_image
 from calib_synthetic import lens_observations
+
 from conica import Checkerboard
 from conica.calib import seeds as pipeline
 from conica.calib.calibrate import calibrate

@@ -9,8 +9,8 @@ import shutil
 import cv2
 import numpy as np
 import pytest
-
 from calib_render import small_board_image
+
 from conica import Checkerboard
 from conica.calib import extract as extract_module
 from conica.calib.cache import DetectionCache

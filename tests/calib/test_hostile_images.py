@@ -8,11 +8,11 @@ import time
 from pathlib import Path
 
 import cv2
-
 from calib_render import small_board_image
+from hostile import PROMPT_S, run_child
+
 from conica import Checkerboard
 from conica.cli import main
-from hostile import PROMPT_S, run_child
 
 
 def _board_images(folder: Path, count: int = 4) -> list:

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from calib_synthetic import LENSES, lens_observations
 
 import conica
-from calib_synthetic import LENSES, lens_observations
 from conica import Checkerboard
 from conica.calib.calibrate import calibrate_observations
 from conica.calib.initial import fit_model, frame_poses, initial_eucm

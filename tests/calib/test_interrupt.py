@@ -14,8 +14,8 @@ from pathlib import Path
 
 import cv2
 import pytest
-
 from calib_render import small_board_image
+
 from conica import Checkerboard
 
 IMAGES = 40

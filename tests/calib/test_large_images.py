@@ -8,8 +8,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
-
 from calib_render import small_board_image
+
 from conica import Checkerboard
 from conica.calib import detect as detect_module
 from conica.calib import extract as extract_module

@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-import conica
 from calib_render import render
 from calib_synthetic import axis_angle
+
+import conica
 from conica import Checkerboard
 from conica.calib.orient import label_grid
 from conica.transforms import quaternion_from_rotation, transform

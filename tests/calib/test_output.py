@@ -10,17 +10,17 @@ import csv
 
 import numpy as np
 import pytest
+from calib_synthetic import lens_observations
 
 import conica
-from calib_synthetic import lens_observations
 from conica import Checkerboard
+from conica.calib import output
 from conica.calib.calibrate import calibrate
 from conica.calib.corners_io import read_corners_json
-from conica.calib import output
 from conica.calib.output import frame_table, summary
-from conica.transforms import transform
 from conica.camera_file import load_with_extra
 from conica.errors import ConicaError
+from conica.transforms import transform
 
 BOARD = Checkerboard(9, 6, 0.04)
 

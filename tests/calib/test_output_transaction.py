@@ -9,8 +9,8 @@ import json
 import os
 
 import pytest
-
 from calib_synthetic import lens_observations
+
 from conica import Checkerboard
 from conica.calib import output
 from conica.calib.calibrate import calibrate

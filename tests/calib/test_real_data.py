@@ -10,8 +10,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
-
 from calib_data import shared_data
+
 from conica import Checkerboard
 from conica.calib.calibrate import calibrate_observations, load_observations
 
@@ -52,7 +52,7 @@ def test_jy_left_kb4_agrees_with_opencv_published_values(jy):
 def test_jy_left_kb4_rms_no_worse_than_cv2_fisheye_on_the_same_corners(jy):
     obs, result = jy
     used = {}
-    for name, pid, u, v, du, dv, status in result.residuals:
+    for name, pid, u, v, _du, _dv, status in result.residuals:
         if status == "inlier":
             used.setdefault(name, []).append((pid, u, v))
     frames = [np.array(used[f.name]) for f in obs.frames if f.name in used]

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from calib_synthetic import lens_observations
+
 from conica import Checkerboard, _core
 from conica.calib import fit as fit_module
 from conica.calib.calibrate import calibrate_observations

@@ -79,7 +79,8 @@ def observe(camera_a, camera_b, R_b_a, t_b_a, X_a) -> TwoViews:
     X_b = X_a @ R_b_a.T + t_b_a
     uv_a, va = camera_a.project(X_a)
     uv_b, vb = camera_b.project(X_b)
-    keep = va & vb & (np.degrees(angle_from_axis(X_a)) < MAX_ANGLE_DEG) & (np.degrees(angle_from_axis(X_b)) < MAX_ANGLE_DEG)
+    inside = (np.degrees(angle_from_axis(X_a)) < MAX_ANGLE_DEG) & (np.degrees(angle_from_axis(X_b)) < MAX_ANGLE_DEG)
+    keep = va & vb & inside
     for cam, uv in ((camera_a, uv_a), (camera_b, uv_b)):
         w, h = cam.size
         keep &= (uv[:, 0] >= 0) & (uv[:, 0] <= w - 1) & (uv[:, 1] >= 0) & (uv[:, 1] <= h - 1)

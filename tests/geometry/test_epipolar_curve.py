@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
+from _geometry_scenes import fisheye_185, wide_scene
 
 import conica
 from conica import geometry
-from _geometry_scenes import fisheye_185, wide_scene
 
 #: A conic fitted to exact points of a conic leaves singular values at rounding level.
 CONIC_RESIDUAL = 1e-9

@@ -2,10 +2,18 @@
 
 import numpy as np
 import pytest
+from _geometry_scenes import (
+    angle_from_axis,
+    fisheye_185,
+    floor_scene,
+    narrow_pinhole,
+    observe,
+    rotation,
+    rotation_angle,
+    wide_scene,
+)
 
 from conica import geometry
-from _geometry_scenes import (angle_from_axis, fisheye_185, floor_scene, narrow_pinhole, observe, rotation,
-                              rotation_angle, wide_scene)
 
 #: Noise-free rays come from project / unproject round trips (about 1e-12 rad).
 EXACT = 1e-9
@@ -58,7 +66,8 @@ def test_cheirality_on_rays_when_every_point_is_behind_the_image_plane():
     rng = np.random.default_rng(4)
     theta = np.radians(rng.uniform(95, 120, 400))
     phi = rng.uniform(0, 2 * np.pi, 400)
-    X = np.stack([np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi), np.cos(theta)], 1) * rng.uniform(3, 6, (400, 1))
+    directions = np.stack([np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi), np.cos(theta)], 1)
+    X = directions * rng.uniform(3, 6, (400, 1))
     R, t = rotation([0.0, 0.0, 0.3]), np.array([0.0, 0.0, -0.4])  # a roll and a step back along the axis
     scene = observe(fisheye_185(), fisheye_185(), R, t, X)
     X_b = scene.X_a @ R.T + t

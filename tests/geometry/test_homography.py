@@ -2,10 +2,20 @@
 
 import numpy as np
 import pytest
+from _geometry_scenes import (
+    FLOOR_DISTANCE,
+    FLOOR_NORMAL,
+    angle_from_axis,
+    fisheye_185,
+    floor_scene,
+    narrow_pinhole,
+    observe,
+    rotation,
+    rotation_angle,
+    true_homography,
+)
 
 from conica import geometry
-from _geometry_scenes import (FLOOR_DISTANCE, FLOOR_NORMAL, angle_from_axis, fisheye_185, floor_scene, narrow_pinhole,
-                              observe, rotation, rotation_angle, true_homography)
 
 #: Noise-free data: the rays come from project / unproject round trips
 #: (about 1e-12 rad), so H, R, t/d and n agree to far better than this.

@@ -22,10 +22,10 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
+from _geometry_render import detect_board, row_and_column_rms
 
 import conica
 from conica.rectify import PinholeView, rectify_image
-from _geometry_render import detect_board, row_and_column_rms
 
 
 def _data_dir():

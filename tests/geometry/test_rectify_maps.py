@@ -6,10 +6,10 @@ import math
 import cv2
 import numpy as np
 import pytest
+from _geometry_scenes import fisheye_185
 
 import conica
 from conica.rectify import CylindricalView, EquirectView, PinholeView, map_points, rectify_image, rectify_maps
-from _geometry_scenes import fisheye_185
 
 #: float32 maps of pixel coordinates below ~1300 round to ~1e-4 px.
 MAP_ROUNDING = 1e-3
@@ -197,7 +197,8 @@ def test_map_points_to_another_camera_with_a_rotation():
 
 
 def test_map_points_marks_pixels_without_a_ray():
-    got, ok = map_points(CAMERAS["eucm"], np.array([[648.0, 483.0], [0.0, 0.0]]), PinholeView(size=(64, 48), fov_deg=90))
+    got, ok = map_points(CAMERAS["eucm"], np.array([[648.0, 483.0], [0.0, 0.0]]),
+                         PinholeView(size=(64, 48), fov_deg=90))
     np.testing.assert_array_equal(ok, [True, False])
     assert np.isnan(got[1]).all()
 

@@ -8,11 +8,11 @@ import math
 import cv2
 import numpy as np
 import pytest
+from _geometry_render import detect_board, look_at_pose, render_board, row_and_column_rms
+from _geometry_scenes import fisheye_185
 
 import conica
 from conica.rectify import PinholeView, rectify_image
-from _geometry_render import detect_board, look_at_pose, render_board, row_and_column_rms
-from _geometry_scenes import fisheye_185
 
 BOARD = conica.Checkerboard(8, 6, 0.06)
 #: Straightness criterion of issue 5 (RMS distance to the best-fit line).

@@ -3,9 +3,9 @@ reprojection error in each image."""
 
 import numpy as np
 import pytest
+from _geometry_scenes import R_WIDE, T_WIDE, angle_from_axis, fisheye_185, observe, wide_scene
 
 from conica import geometry
-from _geometry_scenes import R_WIDE, T_WIDE, angle_from_axis, fisheye_185, observe, wide_scene
 
 #: Relative accuracy of noise-free points: the rays are exact to about 1e-12 rad.
 EXACT = 1e-9
@@ -47,7 +47,8 @@ def test_optimal_beats_the_midpoint_for_points_close_to_one_camera():
     ra, rb = scene.noisy_rays(1.0, seed=15)
     mid = geometry.triangulate_midpoint(ra, rb, scene.R_b_a, scene.t_b_a)
     opt = geometry.triangulate_optimal(ra, rb, scene.R_b_a, scene.t_b_a)
-    ratio = _cost(opt.X_a, ra, rb, scene.R_b_a, scene.t_b_a).sum() / _cost(mid.X_a, ra, rb, scene.R_b_a, scene.t_b_a).sum()
+    optimal = _cost(opt.X_a, ra, rb, scene.R_b_a, scene.t_b_a).sum()
+    ratio = optimal / _cost(mid.X_a, ra, rb, scene.R_b_a, scene.t_b_a).sum()
     assert ratio < 0.3
 
 

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import conica
-from conica.cli import main
 from conica.camera_file import load_with_extra
+from conica.cli import main
 from conica.rectify import PinholeView, rectify_image, rectify_maps
 
 

@@ -89,7 +89,8 @@ def test_equirect_view_shows_directions_behind_the_camera():
 
 def test_equirect_rows_beyond_the_poles_have_no_ray():
     view = EquirectView(size=(100, 100), fov_deg=90)  # 90 deg over 100 px: rows beyond +-90 deg of latitude exist
-    rays, ok = view.rays(np.array([[50.0, 49.5 + 0.99 * view.fy * math.pi / 2], [50.0, 49.5 + 1.01 * view.fy * math.pi / 2]]))
+    quarter = view.fy * math.pi / 2
+    rays, ok = view.rays(np.array([[50.0, 49.5 + 0.99 * quarter], [50.0, 49.5 + 1.01 * quarter]]))
     np.testing.assert_array_equal(ok, [True, False])
 
 

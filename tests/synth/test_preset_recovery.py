@@ -8,12 +8,12 @@ board projected through the true camera, so the detector plays no part."""
 from __future__ import annotations
 
 import numpy as np
-from conica.transforms import transform
 import pytest
 
 from conica.calib.calibrate import calibrate_observations
 from conica.calib.observations import Frame, Observations
 from conica.synth import DEFAULT_BOARD, PRESETS, preset, sample_poses
+from conica.transforms import transform
 
 FRAMES = 30
 EXACT_PX = 1e-6  # the solver stops at relative steps of 1e-10, far below this

@@ -7,12 +7,12 @@ import json
 
 import cv2
 import numpy as np
-from conica.transforms import pose_rotation, transform
 import pytest
 
 import conica
 from conica.errors import OutputExistsError
 from conica.synth import Lens, TruthFileError, load_truth, preset, render_dataset
+from conica.transforms import pose_rotation, transform
 
 FRAMES = 3
 # corners_px against OpenCV's projectPoints / eq. 11 by hand: both evaluate

@@ -5,10 +5,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from conica.transforms import pose_rotation, transform
 import pytest
 
 from conica.synth import PRESETS, preset, sample_poses
+from conica.transforms import pose_rotation, transform
 
 FRAMES = 30
 MAX_TILT_DEG = 50.0

@@ -7,11 +7,11 @@ import math
 
 import cv2
 import numpy as np
-from conica.transforms import transform
 import pytest
 
 import conica
 from conica.synth import Appearance, Renderer, preset, render_board, sample_poses
+from conica.transforms import transform
 
 # Issue 4: detected corners lie "within a fraction of a pixel" of the truth;
 # findChessboardCornersSB + cornerSubPix measured 0.06 px RMS on these
@@ -66,7 +66,8 @@ def test_square_colours_follow_the_board_convention(board):
     tx, ty = (100 - U0) * Z / F, (60 - V0) * Z / F
     image = render_board(PLAIN_PINHOLE, board, front_parallel(tx, ty, Z), appearance=PLAIN)
     half_square_px = 0.5 * board.square * F / Z
-    level = lambda du, dv: image[int(round(60 + dv * half_square_px)), int(round(100 + du * half_square_px))]
+    def level(du, dv):
+        return image[int(round(60 + dv * half_square_px)), int(round(100 + du * half_square_px))]
     black, white = 255 * PLAIN.black, 255 * PLAIN.white
     assert abs(level(-1, -1) - black) <= 1  # rounding to 8 bits
     assert abs(level(+1, -1) - white) <= 1

@@ -64,7 +64,8 @@ def _problem(camera: CameraModel, fixed: Sequence[str], obs: Observations, poses
     keys[:, 1], keys[:, 3] = frame_index, point_index
     return dict(cameras=[camera._impl], fixed=[list(fixed)], T_cam_rig=np.array([[1.0, 0, 0, 0, 0, 0, 0]]),
                 targets=[np.ascontiguousarray(obs.board.points)], num_frames=len(obs.frames), keys=keys,
-                uv=np.ascontiguousarray(uv), T_rig_target=np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, POSE_SIZE))
+                uv=np.ascontiguousarray(uv),
+                T_rig_target=np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, POSE_SIZE))
 
 
 def _camera(out: dict, like: CameraModel) -> CameraModel:
@@ -87,7 +88,8 @@ def robust_fit(camera: CameraModel, poses: np.ndarray, obs: Observations, *, fix
                frame_rejected=list(out["view_rejected"]), threshold_px=float(out["threshold_px"][0]),
                rounds=int(out["rounds"]), solve_s=float(out["solve_s"]), converged=bool(out["converged"]),
                message=str(out["message"]), iterations=int(out["iterations"]),
-               covariance=None if cov is None else np.asarray(cov), covariance_message=str(out["covariance_message"][0]))
+               covariance=None if cov is None else np.asarray(cov),
+               covariance_message=str(out["covariance_message"][0]))
 
 
 def least_squares(camera: CameraModel, poses: np.ndarray, obs: Observations, use: np.ndarray, like: Fit, *,

@@ -37,8 +37,8 @@ from typing import Dict, Optional, Sequence, Tuple, Type
 import numpy as np
 
 from ..models import MODELS, CameraModel
-from .observations import Observations
 from ..transforms import quaternion_from_rotation
+from .observations import Observations
 from .poses import rotations_from_rays
 
 __all__ = ["InitialEstimate", "initial_eucm", "frame_poses", "fit_model", "max_observed_angle", "NEUTRAL_SHAPE"]

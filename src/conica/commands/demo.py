@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from ..errors import InputError
 from ..demo import DEMO_LENS, run_demo
+from ..errors import InputError
 from .synth import stderr_progress
 
 

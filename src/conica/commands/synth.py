@@ -6,8 +6,8 @@ import argparse
 import sys
 
 from ..errors import InputError
-from ..targets import Checkerboard
 from ..synth import DEFAULT_BOARD, PRESETS, render_dataset
+from ..targets import Checkerboard
 
 
 def stderr_progress(command: str):

@@ -14,12 +14,25 @@ axis too) and raises ValueError for degenerate input. See docs/geometry.md.
 """
 
 from .epipolar import epipolar_curve
-from .essential import (EssentialEstimate, RelativePose, essential_errors, essential_from_pose, estimate_essential,
-                        pose_candidates, relative_pose)
+from .essential import (
+                        EssentialEstimate,
+                        RelativePose,
+                        essential_errors,
+                        essential_from_pose,
+                        estimate_essential,
+                        pose_candidates,
+                        relative_pose,
+)
 from .homography import HomographyEstimate, PlanarMotion, decompose_homography, estimate_homography, homography_errors
 from .lifting import lift_pairs, lift_to_surface
-from .triangulation import (MIN_PARALLAX, Triangulation, angular_errors, reprojection_errors, triangulate_midpoint,
-                            triangulate_optimal)
+from .triangulation import (
+                        MIN_PARALLAX,
+                        Triangulation,
+                        angular_errors,
+                        reprojection_errors,
+                        triangulate_midpoint,
+                        triangulate_optimal,
+)
 
 __all__ = [
     "EssentialEstimate", "HomographyEstimate", "MIN_PARALLAX", "PlanarMotion", "RelativePose", "Triangulation",

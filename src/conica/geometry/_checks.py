@@ -18,7 +18,8 @@ def unit_rays(rays: Any, name: str) -> np.ndarray:
         raise ValueError(f"{name} must have shape (n, 3), got {np.shape(rays)}")
     bad = ~np.isfinite(r).all(axis=1)
     if bad.any():
-        raise ValueError(f"{name}: {int(bad.sum())} of {len(r)} rays are not finite (first at row {int(np.argmax(bad))}); "
+        raise ValueError(f"{name}: {int(bad.sum())} of {len(r)} rays are not finite "
+                         f"(first at row {int(np.argmax(bad))}); "
                          "drop the correspondences whose pixels did not unproject")
     norm = np.linalg.norm(r, axis=1)
     if (norm == 0).any():

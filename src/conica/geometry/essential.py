@@ -20,8 +20,8 @@ from typing import Any, List, Optional, Tuple
 
 import numpy as np
 
-from ._checks import ray_pairs, unit_rays
 from ..transforms import skew
+from ._checks import ray_pairs, unit_rays
 from .lifting import conditioned, conditioning
 from .ransac import Seed, fit_pairs
 from .triangulation import ray_depths

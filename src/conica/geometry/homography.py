@@ -20,8 +20,8 @@ from typing import Any, List, Optional
 
 import numpy as np
 
-from ._checks import ray_pairs, unit_rays
 from ..transforms import skew
+from ._checks import ray_pairs, unit_rays
 from .lifting import angle_between, conditioned, conditioning
 from .ransac import Seed, fit_pairs
 
@@ -48,7 +48,8 @@ class PlanarMotion:
 
     R_b_a: np.ndarray  #: rotation from camera a to camera b
     t_over_d: np.ndarray  #: t_b_a / d_a
-    normal_a: Optional[np.ndarray]  #: unit plane normal in camera a, pointing from a to the plane; None for a pure rotation
+    #: unit plane normal in camera a, pointing from a to the plane; None for a pure rotation
+    normal_a: Optional[np.ndarray]
     points_in_front: int  #: correspondences in front of the plane seen by both cameras
 
 

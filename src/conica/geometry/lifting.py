@@ -23,7 +23,8 @@ __all__ = ["lift_pairs", "lift_to_surface"]
 _COPLANAR_RATIO = 1e-12
 
 
-def lift_pairs(camera_a: CameraModel, uv_a: Any, camera_b: CameraModel, uv_b: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+def lift_pairs(camera_a: CameraModel, uv_a: Any, camera_b: CameraModel,
+               uv_b: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Unit rays of corresponding pixels in two cameras.
 
     Returns ``(rays_a, rays_b, valid)`` where ``valid`` marks the pairs whose

@@ -10,9 +10,8 @@ from typing import Callable, Optional, Union
 import cv2
 import numpy as np
 
-from ..transforms import transform
-
 from ..targets import Checkerboard
+from ..transforms import transform
 from .folder import new_folder
 from .lens import Lens
 from .poses import sample_poses

@@ -27,11 +27,10 @@ from typing import List, Optional
 
 import numpy as np
 
-from ..transforms import POSE_SIZE, make_pose, pose_rotation, rotation_from_rotvec, transform
-
 from ..fov import max_ray_angle
 from ..models import CameraModel
 from ..targets import Checkerboard
+from ..transforms import POSE_SIZE, make_pose, pose_rotation, rotation_from_rotvec, transform
 from .render import RandomLike, as_generator
 
 __all__ = ["sample_poses", "pose_problem", "PoseLimits"]
@@ -239,7 +238,8 @@ class _PoseDraw:
         tilt_axis = facing @ np.array([np.cos(self.tilt_azimuth), np.sin(self.tilt_azimuth), 0.0])  # normal to ray
         R = rotation_from_rotvec(tilt_axis * self.tilt) @ facing @ rotation_from_rotvec(np.array([0.0, 0.0, self.roll]))
         centre_b = np.array([(board.cols - 1) / 2 * board.square, (board.rows - 1) / 2 * board.square, 0.0])
-        extent_at_1m = _pixel_extent(camera, board, make_pose(R, ray - R @ centre_b))  # the board centre 1 m along the ray
+        # The board centre 1 m along the ray.
+        extent_at_1m = _pixel_extent(camera, board, make_pose(R, ray - R @ centre_b))
         if not np.isfinite(extent_at_1m) or extent_at_1m <= 0:
             return None
         return make_pose(R, ray * (distance_factor * extent_at_1m / self.extent_px) - R @ centre_b)

@@ -40,7 +40,7 @@ import math
 from pathlib import Path
 from typing import Callable, Dict
 
-from ..models import EUCM, KannalaBrandt4, Pinhole, UCM
+from ..models import EUCM, UCM, KannalaBrandt4, Pinhole
 from .lens import Lens, lens_from_camera_file
 
 __all__ = ["PRESETS", "preset", "resolve_lens"]

@@ -24,10 +24,9 @@ from typing import Optional, Union
 import cv2
 import numpy as np
 
-from ..transforms import POSE_SIZE, pose_rotation
-
 from ..models import CameraModel
 from ..targets import Checkerboard
+from ..transforms import POSE_SIZE, pose_rotation
 
 __all__ = ["Appearance", "Renderer", "render_board"]
 

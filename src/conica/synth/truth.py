@@ -27,11 +27,10 @@ from typing import Any, Dict, List, Optional
 
 import numpy as np
 
-from ..transforms import POSE_SIZE, transform
-
 from ..atomic import write_text_atomic
-from ..models import CameraModel, MODELS
+from ..models import MODELS, CameraModel
 from ..targets import Checkerboard
+from ..transforms import POSE_SIZE, transform
 
 __all__ = ["FrameTruth", "Truth", "TruthFileError", "load_truth", "truth_json", "write_truth"]
 
