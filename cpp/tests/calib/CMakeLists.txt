@@ -5,7 +5,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(conica_calib_tests
-  pose_test.cpp
+  transforms_test.cpp
   corner_cost_test.cpp
   solve_recovery_test.cpp
   solve_options_test.cpp

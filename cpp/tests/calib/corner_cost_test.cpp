@@ -1,14 +1,16 @@
-// The per-corner cost of conica/calib/corner_cost.hpp, for every model: the
-// residual's sign and value, its analytic Jacobians against automatic
+// The per-corner costs of conica/calib/corner_cost.hpp, for every model:
+// the residual's sign and value, the analytic Jacobians against automatic
 // differentiation of an independent residual (Eigen's quaternion rotation and
-// the model instantiated on ceres::Jet), and its refusals.
+// the model instantiated on ceres::Jet), and the refusals; for CornerCost
+// (blocks: intrinsics, T_cam_target) and RigCornerCost (intrinsics,
+// T_cam_rig, T_rig_target).
 #include <gtest/gtest.h>
 
 #include <ceres/autodiff_cost_function.h>
 
 #include <Eigen/Geometry>
 
-#include <memory>
+#include <random>
 #include <vector>
 
 #include "calib_cameras.hpp"
@@ -19,17 +21,34 @@
 namespace conica_calib_test {
 namespace {
 
+using conica::kPoseSize;
 using conica::calib::CornerCost;
-using conica::calib::kPoseBlockSize;
-using conica::calib::PoseBlock;
-using conica::calib::to_block;
+using conica::calib::RigCornerCost;
 
 // The brief's bound; both sides compute the same exact derivative, so the
 // differences seen are ~1e-13 of the Jacobian's scale.
 constexpr double kJacobianTolerance = 1e-8;
 constexpr double kResidualTolerancePx = 1e-9;
 
-/// r = f(R(q) X + t) - p with Eigen's rotation, on any scalar.
+/// R(q) X + t with Eigen's rotation of the w-first block, on any scalar.
+template <typename T>
+conica::Vec3<T> eigen_transform(const T* pose, const conica::Vec3<T>& X) {
+  const Eigen::Quaternion<T> q(pose[0], pose[1], pose[2], pose[3]);
+  return q * X + Eigen::Map<const conica::Vec3<T>>(pose + 4);
+}
+
+template <typename Camera, typename T>
+bool project_residual(const T* params, const conica::Vec3<T>& Xc, const Eigen::Vector2d& observed, T* r) {
+  using CameraT = WithScalar<Camera, T>;
+  const CameraT camera{typename CameraT::Params(Eigen::Map<const typename CameraT::Params>(params))};
+  conica::Vec2<T> uv;
+  if (!camera.project(Xc, uv)) return false;
+  r[0] = uv[0] - T(observed[0]);
+  r[1] = uv[1] - T(observed[1]);
+  return true;
+}
+
+/// r = f(R(q) X + t) - p.
 template <typename Camera>
 struct IndependentResidual {
   Eigen::Vector3d X;
@@ -37,17 +56,34 @@ struct IndependentResidual {
 
   template <typename T>
   bool operator()(const T* params, const T* pose, T* r) const {
-    using CameraT = WithScalar<Camera, T>;
-    const CameraT camera{typename CameraT::Params(Eigen::Map<const typename CameraT::Params>(params))};
-    const Eigen::Quaternion<T> q(pose[3], pose[0], pose[1], pose[2]);
-    const conica::Vec3<T> Xc = q * X.cast<T>() + Eigen::Map<const conica::Vec3<T>>(pose + 4);
-    conica::Vec2<T> uv;
-    if (!camera.project(Xc, uv)) return false;
-    r[0] = uv[0] - T(observed[0]);
-    r[1] = uv[1] - T(observed[1]);
-    return true;
+    return project_residual<Camera>(params, eigen_transform(pose, conica::Vec3<T>(X.cast<T>())), observed, r);
   }
 };
+
+/// r = f(T_cam_rig T_rig_target X) - p.
+template <typename Camera>
+struct IndependentRigResidual {
+  Eigen::Vector3d X;
+  Eigen::Vector2d observed;
+
+  template <typename T>
+  bool operator()(const T* params, const T* cam_rig, const T* rig_target, T* r) const {
+    const conica::Vec3<T> Xr = eigen_transform(rig_target, conica::Vec3<T>(X.cast<T>()));
+    return project_residual<Camera>(params, eigen_transform(cam_rig, Xr), observed, r);
+  }
+};
+
+/// cost.Evaluate through the base class, not inlined: as Ceres calls it.
+[[gnu::noinline]] bool evaluate(const ceres::CostFunction& cost, const double* const* parameters, double* residuals,
+                                double** jacobians) {
+  return cost.Evaluate(parameters, residuals, jacobians);
+}
+
+/// A T_cam_rig of a rig's second camera: 10 cm baseline, 4 degrees.
+Pose rig_extrinsics() {
+  return conica::make_pose(Eigen::Quaterniond(Eigen::AngleAxisd(0.07, Eigen::Vector3d(0.2, 1.0, -0.3).normalized())),
+                           Eigen::Vector3d(-0.1, 0.004, 0.002));
+}
 
 template <typename Camera>
 class CornerCostTest : public ::testing::Test {
@@ -57,13 +93,21 @@ class CornerCostTest : public ::testing::Test {
   // Noisy corners of a few true views, and the pose blocks of a perturbed start.
   void SetUp() override {
     camera_ = CameraFor<Camera>::get();
-    views_ = make_views(Camera(to_params<Camera>(camera_.truth)), camera_.width, camera_.height, 4, 5, 0.5);
-    for (const auto& p : perturbed(views_.poses, 6)) poses_.push_back(to_block(p));
+    views_ = make_views(typed_camera<Camera>(camera_.truth), camera_.width, camera_.height, 4, 5, 0.5);
+    poses_ = perturbed(views_.poses, 6);
+    // The same camera as the second of a rig: T_rig_target such that it sees
+    // the perturbed views, T_cam_rig moved by a few mm and a fraction of a degree.
+    std::mt19937 rng(7);
+    std::normal_distribution<double> n(0.0, 1.0);
+    cam_rig_ = perturbed(rig_extrinsics(), rng, n, 0.005, 0.003);
+    for (const Pose& p : poses_) rig_target_.push_back(conica::compose(conica::inverse(rig_extrinsics()), p));
   }
 
   CalibCamera camera_;
   SyntheticViews views_;
-  std::vector<PoseBlock> poses_;
+  std::vector<Pose> poses_;
+  Pose cam_rig_;
+  std::vector<Pose> rig_target_;
 };
 TYPED_TEST_SUITE(CornerCostTest, ModelTypes, ModelName);
 
@@ -71,12 +115,13 @@ TYPED_TEST(CornerCostTest, ResidualIsProjectedMinusObserved) {
   using Camera = TypeParam;
   const Camera camera(to_params<Camera>(this->camera_.truth));
   for (const auto& o : this->views_.observations) {
-    const conica::calib::Pose& pose = this->views_.poses[o.frame];
-    const PoseBlock block = to_block(pose);
+    const Pose& pose = this->views_.poses[o.frame];
     Eigen::Vector2d uv, r;
-    ASSERT_TRUE(camera.project(pose.q_cam_board * this->views_.target.points[o.point] + pose.t_cam_board, uv));
+    const Eigen::Vector3d Xc =
+        conica::pose_rotation(pose) * this->views_.target.points[o.point] + conica::pose_translation(pose);
+    ASSERT_TRUE(camera.project(Xc, uv));
     const CornerCost<Camera> cost(this->views_.target.points[o.point], o.uv);
-    const double* parameters[] = {this->camera_.truth.data(), block.data()};
+    const double* parameters[] = {this->camera_.truth.data(), pose.data()};
     ASSERT_TRUE(cost.Evaluate(parameters, r.data(), nullptr));
     EXPECT_LT((r - (uv - o.uv)).norm(), kResidualTolerancePx);
   }
@@ -89,12 +134,12 @@ TYPED_TEST(CornerCostTest, JacobiansMatchAutomaticDifferentiation) {
     for (const auto& o : this->views_.observations) {
       const Eigen::Vector3d& X = this->views_.target.points[o.point];
       const CornerCost<Camera> analytic(X, o.uv);
-      const ceres::AutoDiffCostFunction<IndependentResidual<Camera>, 2, N, kPoseBlockSize> reference(
+      const ceres::AutoDiffCostFunction<IndependentResidual<Camera>, 2, N, kPoseSize> reference(
           new IndependentResidual<Camera>{X, o.uv});
       const double* parameters[] = {params.data(), this->poses_[o.frame].data()};
       Eigen::Vector2d r_a, r_j;
       Eigen::Matrix<double, 2, N, Eigen::RowMajor> dp_a, dp_j;
-      Eigen::Matrix<double, 2, kPoseBlockSize, Eigen::RowMajor> dq_a, dq_j;
+      Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor> dq_a, dq_j;
       double* jac_a[] = {dp_a.data(), dq_a.data()};
       double* jac_j[] = {dp_j.data(), dq_j.data()};
       ASSERT_TRUE(analytic.Evaluate(parameters, r_a.data(), jac_a));
@@ -111,10 +156,10 @@ TYPED_TEST(CornerCostTest, JacobiansMatchAutomaticDifferentiation) {
 TYPED_TEST(CornerCostTest, ACornerBehindTheCameraFailsTheEvaluation) {
   using Camera = TypeParam;
   const CornerCost<Camera> cost(Eigen::Vector3d::Zero(), Eigen::Vector2d(600, 400));
-  const PoseBlock behind = {0, 0, 0, 1, 0, 0, -1};  // X_cam = (0, 0, -1): invalid for every model here
+  const Pose behind = (Pose() << 1, 0, 0, 0, 0, 0, -1).finished();  // X_cam = (0, 0, -1): invalid for every model here
   Eigen::Vector2d r(0, 0);
   Eigen::Matrix<double, 2, Camera::kNumParams, Eigen::RowMajor> dp;
-  Eigen::Matrix<double, 2, kPoseBlockSize, Eigen::RowMajor> dq;
+  Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor> dq;
   double* jacobians[] = {dp.data(), dq.data()};
   const double* parameters[] = {this->camera_.truth.data(), behind.data()};
   EXPECT_FALSE(cost.Evaluate(parameters, r.data(), nullptr));
@@ -124,7 +169,7 @@ TYPED_TEST(CornerCostTest, ACornerBehindTheCameraFailsTheEvaluation) {
 TYPED_TEST(CornerCostTest, IntrinsicsOutsideTheDomainFailTheEvaluation) {
   using Camera = TypeParam;
   const CornerCost<Camera> cost(Eigen::Vector3d::Zero(), Eigen::Vector2d(600, 400));
-  const PoseBlock ahead = {0, 0, 0, 1, 0, 0, 1};
+  const Pose ahead = (Pose() << 1, 0, 0, 0, 0, 0, 1).finished();
   std::vector<double> params = this->camera_.truth;
   params[0] = 0.0;  // fu = 0 is on the optimiser's bound but outside every model's domain
   Eigen::Vector2d r;
@@ -146,6 +191,116 @@ TYPED_TEST(CornerCostTest, ChangedIntrinsicsAreSeenThroughTheCache) {
   ASSERT_TRUE(cost.Evaluate(parameters, after.data(), nullptr));
   EXPECT_NEAR(after[0] - before[0], 3.0, kResidualTolerancePx);
   EXPECT_NEAR(after[1], before[1], kResidualTolerancePx);
+}
+
+// ---- RigCornerCost ----
+
+TYPED_TEST(CornerCostTest, RigResidualIsProjectedMinusObserved) {
+  using Camera = TypeParam;
+  const Camera camera(to_params<Camera>(this->camera_.truth));
+  for (const auto& o : this->views_.observations) {
+    const Pose& T_rig_target = this->rig_target_[o.frame];
+    const Eigen::Vector3d& X = this->views_.target.points[o.point];
+    const Eigen::Vector3d Xc = conica::pose_rotation(this->cam_rig_) *
+                                   (conica::pose_rotation(T_rig_target) * X + conica::pose_translation(T_rig_target)) +
+                               conica::pose_translation(this->cam_rig_);
+    Eigen::Vector2d uv, r;
+    ASSERT_TRUE(camera.project(Xc, uv));
+    const RigCornerCost<Camera> cost(X, o.uv);
+    const double* parameters[] = {this->camera_.truth.data(), this->cam_rig_.data(), T_rig_target.data()};
+    ASSERT_TRUE(cost.Evaluate(parameters, r.data(), nullptr));
+    EXPECT_LT((r - (uv - o.uv)).norm(), kResidualTolerancePx);
+  }
+}
+
+// With the true T_cam_rig, the rig cost of a view equals the single-camera
+// cost of T_cam_rig T_rig_target, and so do the intrinsics' Jacobians.
+TYPED_TEST(CornerCostTest, RigCostAgreesWithTheComposedPose) {
+  using Camera = TypeParam;
+  constexpr int N = Camera::kNumParams;
+  const Pose cam_rig = rig_extrinsics();
+  for (const auto& o : this->views_.observations) {
+    const Eigen::Vector3d& X = this->views_.target.points[o.point];
+    const Pose& rig_target = this->rig_target_[o.frame];
+    const Pose composed = conica::compose(cam_rig, rig_target);
+    const double* rig_parameters[] = {this->camera_.start.data(), cam_rig.data(), rig_target.data()};
+    const double* parameters[] = {this->camera_.start.data(), composed.data()};
+    Eigen::Vector2d r_rig, r;
+    Eigen::Matrix<double, 2, N, Eigen::RowMajor> dp_rig, dp;
+    double* jac_rig[] = {dp_rig.data(), nullptr, nullptr};
+    double* jac[] = {dp.data(), nullptr};
+    ASSERT_TRUE(RigCornerCost<Camera>(X, o.uv).Evaluate(rig_parameters, r_rig.data(), jac_rig));
+    ASSERT_TRUE(CornerCost<Camera>(X, o.uv).Evaluate(parameters, r.data(), jac));
+    EXPECT_LT((r_rig - r).norm(), kResidualTolerancePx);
+    EXPECT_LE((dp_rig - dp).cwiseAbs().maxCoeff(), kJacobianTolerance * dp.cwiseAbs().maxCoeff());
+  }
+}
+
+TYPED_TEST(CornerCostTest, RigJacobiansMatchAutomaticDifferentiation) {
+  using Camera = TypeParam;
+  constexpr int N = Camera::kNumParams;
+  for (const std::vector<double>& params : {this->camera_.truth, this->camera_.start}) {
+    for (const auto& o : this->views_.observations) {
+      const Eigen::Vector3d& X = this->views_.target.points[o.point];
+      const RigCornerCost<Camera> analytic(X, o.uv);
+      const ceres::AutoDiffCostFunction<IndependentRigResidual<Camera>, 2, N, kPoseSize, kPoseSize> reference(
+          new IndependentRigResidual<Camera>{X, o.uv});
+      const double* parameters[] = {params.data(), this->cam_rig_.data(), this->rig_target_[o.frame].data()};
+      Eigen::Vector2d r_a, r_j;
+      Eigen::Matrix<double, 2, N, Eigen::RowMajor> dp_a, dp_j;
+      Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor> dcr_a, dcr_j, drt_a, drt_j;
+      double* jac_a[] = {dp_a.data(), dcr_a.data(), drt_a.data()};
+      double* jac_j[] = {dp_j.data(), dcr_j.data(), drt_j.data()};
+      ASSERT_TRUE(analytic.Evaluate(parameters, r_a.data(), jac_a));
+      ASSERT_TRUE(reference.Evaluate(parameters, r_j.data(), jac_j));
+      EXPECT_LT((r_a - r_j).norm(), kResidualTolerancePx);
+      EXPECT_LE((dp_a - dp_j).cwiseAbs().maxCoeff(), kJacobianTolerance * dp_j.cwiseAbs().maxCoeff())
+          << "d r / d params at frame " << o.frame << " point " << o.point;
+      EXPECT_LE((dcr_a - dcr_j).cwiseAbs().maxCoeff(), kJacobianTolerance * dcr_j.cwiseAbs().maxCoeff())
+          << "d r / d T_cam_rig at frame " << o.frame << " point " << o.point;
+      EXPECT_LE((drt_a - drt_j).cwiseAbs().maxCoeff(), kJacobianTolerance * drt_j.cwiseAbs().maxCoeff())
+          << "d r / d T_rig_target at frame " << o.frame << " point " << o.point;
+
+      // Each Jacobian alone, as Ceres asks when the other blocks are constant
+      // (through the base class, as Ceres calls it).
+      for (int only = 0; only < 3; ++only) {
+        Eigen::Matrix<double, 2, N, Eigen::RowMajor> dp = Eigen::Matrix<double, 2, N, Eigen::RowMajor>::Zero();
+        Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor> dcr, drt;
+        dcr.setZero();
+        drt.setZero();
+        double* jac[] = {only == 0 ? dp.data() : nullptr, only == 1 ? dcr.data() : nullptr,
+                         only == 2 ? drt.data() : nullptr};
+        Eigen::Vector2d r;
+        ASSERT_TRUE(evaluate(analytic, parameters, r.data(), jac));
+        EXPECT_LT((r - r_a).norm(), kResidualTolerancePx);
+        if (only == 0) {
+          EXPECT_LE((dp - dp_a).cwiseAbs().maxCoeff(), kJacobianTolerance * dp_a.cwiseAbs().maxCoeff());
+        } else if (only == 1) {
+          EXPECT_LE((dcr - dcr_a).cwiseAbs().maxCoeff(), kJacobianTolerance * dcr_a.cwiseAbs().maxCoeff());
+        } else {
+          EXPECT_LE((drt - drt_a).cwiseAbs().maxCoeff(), kJacobianTolerance * drt_a.cwiseAbs().maxCoeff());
+        }
+      }
+    }
+  }
+}
+
+TYPED_TEST(CornerCostTest, RigCornerBehindTheCameraOrOutsideTheDomainFailsTheEvaluation) {
+  using Camera = TypeParam;
+  const RigCornerCost<Camera> cost(Eigen::Vector3d::Zero(), Eigen::Vector2d(600, 400));
+  const Pose shift = (Pose() << 1, 0, 0, 0, 0, 0, -0.5).finished();  // X_cam = (0, 0, -1) after both
+  Eigen::Vector2d r(0, 0);
+  Eigen::Matrix<double, 2, Camera::kNumParams, Eigen::RowMajor> dp;
+  Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor> dcr, drt;
+  double* jacobians[] = {dp.data(), dcr.data(), drt.data()};
+  const double* behind[] = {this->camera_.truth.data(), shift.data(), shift.data()};
+  EXPECT_FALSE(cost.Evaluate(behind, r.data(), nullptr));
+  EXPECT_FALSE(cost.Evaluate(behind, r.data(), jacobians));
+  const Pose ahead = (Pose() << 1, 0, 0, 0, 0, 0, 0.5).finished();
+  std::vector<double> params = this->camera_.truth;
+  params[0] = 0.0;
+  const double* outside[] = {params.data(), ahead.data(), ahead.data()};
+  EXPECT_FALSE(cost.Evaluate(outside, r.data(), nullptr));
 }
 
 }  // namespace

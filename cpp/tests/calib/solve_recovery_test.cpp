@@ -1,6 +1,6 @@
-// conica::calib::solve_calibration recovers a known camera, for every model:
-// from exact corners to the truth, and from noisy corners to within its own
-// reported standard deviations.
+// conica::calib::solve recovers a known camera, for every model: from exact
+// corners to the truth, and from noisy corners to within its own reported
+// standard deviations.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,9 +14,10 @@
 namespace conica_calib_test {
 namespace {
 
-using conica::calib::CalibrationResult;
 using conica::calib::Loss;
-using conica::calib::SolverOptions;
+using conica::calib::Problem;
+using conica::calib::Solution;
+using conica::calib::SolveOptions;
 
 constexpr int kFrames = 20;
 // Exact corners: the optimum is the truth, and Ceres stops once its steps are
@@ -25,12 +26,6 @@ constexpr int kFrames = 20;
 constexpr double kParamRelTolerance = 1e-6, kPoseRelTolerance = 1e-6, kRotationTolerance = 1e-6;
 constexpr double kExactRmsPx = 1e-6;
 
-double rms(const CalibrationResult& r) {
-  double sum = 0;
-  for (const auto& e : r.residuals) sum += e.squaredNorm();
-  return std::sqrt(sum / (2.0 * r.residuals.size()));
-}
-
 template <typename Camera>
 class SolveRecoveryTest : public ::testing::Test {};
 TYPED_TEST_SUITE(SolveRecoveryTest, ModelTypes, ModelName);
@@ -38,23 +33,28 @@ TYPED_TEST_SUITE(SolveRecoveryTest, ModelTypes, ModelName);
 TYPED_TEST(SolveRecoveryTest, ExactCornersFromAPerturbedStartGiveTheTruth) {
   using Camera = TypeParam;
   const CalibCamera cam = CameraFor<Camera>::get();
-  const SyntheticViews views = make_views(Camera(to_params<Camera>(cam.truth)), cam.width, cam.height, kFrames, 21);
-  SolverOptions options;
-  options.fixed = cam.fixed;
+  const SyntheticViews views = make_views(typed_camera<Camera>(cam.truth), cam.width, cam.height, kFrames, 21);
+  const Problem problem =
+      single_camera_problem(typed_camera<Camera>(cam.start), cam.fixed, views, perturbed(views.poses, 22));
+  SolveOptions options;
   options.loss = Loss::kNone;
   options.threads = 1;
-  const CalibrationResult r = conica::calib::solve_calibration(Camera::kName, cam.start, views.target,
-                                                               views.observations, perturbed(views.poses, 22), options);
+  const Solution r = conica::calib::solve(problem, options);
   ASSERT_TRUE(r.converged) << r.message;
+  const std::vector<double> params = params_of(r.cameras[0]);
   for (int i = 0; i < Camera::kNumParams; ++i) {
-    EXPECT_NEAR(r.params[i], cam.truth[i], kParamRelTolerance * std::abs(cam.truth[i])) << Camera::kParamNames[i];
+    EXPECT_NEAR(params[i], cam.truth[i], kParamRelTolerance * std::abs(cam.truth[i])) << Camera::kParamNames[i];
   }
+  ASSERT_EQ(r.T_rig_target.size(), views.poses.size());
   for (std::size_t j = 0; j < views.poses.size(); ++j) {
-    EXPECT_LT(r.poses[j].q_cam_board.angularDistance(views.poses[j].q_cam_board), kRotationTolerance) << j;
-    EXPECT_LT((r.poses[j].t_cam_board - views.poses[j].t_cam_board).norm(),
-              kPoseRelTolerance * views.poses[j].t_cam_board.norm())
+    ASSERT_TRUE(r.T_rig_target[j].has_value()) << j;
+    EXPECT_LT(rotation_distance(*r.T_rig_target[j], views.poses[j]), kRotationTolerance) << j;
+    EXPECT_LT((conica::pose_translation(*r.T_rig_target[j]) - conica::pose_translation(views.poses[j])).norm(),
+              kPoseRelTolerance * conica::pose_translation(views.poses[j]).norm())
         << j;
   }
+  EXPECT_EQ(r.T_cam_rig[0], conica::identity_pose());
+  ASSERT_EQ(r.residuals.size(), views.observations.size());
   EXPECT_LT(rms(r), kExactRmsPx);
   EXPECT_LT(r.final_cost, r.initial_cost);
 }
@@ -67,20 +67,24 @@ TYPED_TEST(SolveRecoveryTest, NoisyCornersGiveErrorsWithinTheReportedDeviations)
   constexpr double kNoisePx = 0.3, kMaxZ = 3.0, kRmsRelTolerance = 0.1;
   const CalibCamera cam = CameraFor<Camera>::get();
   const SyntheticViews views =
-      make_views(Camera(to_params<Camera>(cam.truth)), cam.width, cam.height, kFrames, 31, kNoisePx);
-  SolverOptions options;
-  options.fixed = cam.fixed;
+      make_views(typed_camera<Camera>(cam.truth), cam.width, cam.height, kFrames, 31, kNoisePx);
+  const Problem problem =
+      single_camera_problem(typed_camera<Camera>(cam.start), cam.fixed, views, perturbed(views.poses, 32));
+  SolveOptions options;
   options.threads = 1;
   options.loss_scale_px = 1.0;
-  const CalibrationResult r = conica::calib::solve_calibration(Camera::kName, cam.start, views.target,
-                                                               views.observations, perturbed(views.poses, 32), options);
+  const Solution r = conica::calib::solve(problem, options);
   ASSERT_TRUE(r.converged) << r.message;
-  ASSERT_TRUE(r.covariance.has_value()) << r.covariance_message;
+  ASSERT_EQ(r.covariance.size(), 1u);
+  ASSERT_TRUE(r.covariance[0].matrix.has_value()) << r.covariance[0].message;
+  const Eigen::MatrixXd& cov = *r.covariance[0].matrix;
+  ASSERT_EQ(cov.rows(), Camera::kNumParams);
+  const std::vector<double> params = params_of(r.cameras[0]);
   for (int i = 0; i < Camera::kNumParams; ++i) {
-    const double sd = std::sqrt((*r.covariance)(i, i));
+    const double sd = std::sqrt(cov(i, i));
     if (sd == 0.0) continue;  // fixed
-    EXPECT_LT(std::abs(r.params[i] - cam.truth[i]) / sd, kMaxZ)
-        << Camera::kParamNames[i] << " = " << r.params[i] << " +- " << sd << ", truth " << cam.truth[i];
+    EXPECT_LT(std::abs(params[i] - cam.truth[i]) / sd, kMaxZ)
+        << Camera::kParamNames[i] << " = " << params[i] << " +- " << sd << ", truth " << cam.truth[i];
   }
   EXPECT_NEAR(rms(r), kNoisePx, kRmsRelTolerance * kNoisePx);
 }
