@@ -9,7 +9,9 @@ add_executable(conica_calib_tests
   corner_cost_test.cpp
   solve_recovery_test.cpp
   solve_options_test.cpp
-  solve_errors_test.cpp)
+  solve_errors_test.cpp
+  robust_fit_test.cpp
+  solve_rig_test.cpp)
 target_link_libraries(conica_calib_tests PRIVATE conica::calib GTest::gtest_main)
 target_compile_options(conica_calib_tests PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 
