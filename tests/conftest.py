@@ -1,8 +1,9 @@
 """Fixtures shared by the tests.
 
-``sample`` runs a test once per sample camera of camera_samples.SAMPLES (ids
-like ``eucm-fe185``; ``sample.camera()`` builds it). ``model`` runs once per
-registered model in ``conica.MODELS``. Every model must have a sample
+``sample`` runs a test once per sample camera of camera_samples.SAMPLES (the
+samples of tests/fixtures/models.json, ids like ``eucm-fe185``;
+``sample.camera()`` builds it). ``model`` runs once per registered model in
+``conica.MODELS``. Every model must have a sample
 (test_model_properties.py::test_every_model_has_a_sample), so a newly
 registered model is covered by every property test once it has one.
 """

@@ -1,7 +1,9 @@
-"""Golden values from implementations independent of conica: pycolmap 4.2's
-EUCM camera, OpenCV's fisheye, pinhole and omnidir modules, and the papers'
-equations written out by hand here (EUCM eq. 11 and 37, Double Sphere's
-projection and inverse), plus the exact UCM -> EUCM correspondence.
+"""Golden values from sources independent of conica: the points of
+tests/fixtures/models.json whose pixels were derived by hand (their
+derivations are in the file), pycolmap 4.2's EUCM camera, OpenCV's fisheye,
+pinhole and omnidir modules, and the papers' equations written out by hand
+here (EUCM eq. 11 and 37, Double Sphere's projection and inverse), plus the
+exact UCM -> EUCM correspondence.
 
 Pixel conventions: conica and OpenCV put the centre of the top-left pixel at
 (0, 0); COLMAP puts it at (0.5, 0.5) (COLMAP's documented image coordinate
@@ -20,7 +22,7 @@ import pycolmap
 import pytest
 
 import conica
-from camera_samples import SAMPLES
+from camera_samples import GOLDEN, SAMPLES
 from sampling import ray_angle, sphere_directions
 
 COLMAP_PIXEL_CENTRE = 0.5
@@ -28,6 +30,9 @@ COLMAP_PIXEL_CENTRE = 0.5
 # to a few thousand px agree to rounding, ~1e-12 px.
 CLOSED_FORM_PX = 1e-9
 CLOSED_FORM_RAY = 1e-12
+# Pixels far out on an asymptote (1e7 px for Table I's DF6HA-1B) carry a few
+# ulps of their own size from the order of the operations.
+CLOSED_FORM_RTOL = 8 * np.finfo(float).eps
 # Iterative inverses (conica: to 1e-10 px; OpenCV: to the criteria below).
 ITERATIVE_NORMALISED = 1e-9
 CONVERGE = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 200, 1e-15)
@@ -47,6 +52,24 @@ def _K(camera: conica.CameraModel) -> np.ndarray:
 
 def _perspective(rays: np.ndarray) -> np.ndarray:
     return rays[:, :2] / rays[:, 2:3]
+
+
+# --- The fixture's golden values ---------------------------------------------
+
+def test_every_model_has_a_golden_value(model):
+    assert any(g.model == model for g in GOLDEN.values()), f"{model!r} has no golden value in the fixture file"
+
+
+@pytest.mark.parametrize("golden_id", GOLDEN)
+def test_golden_point_projects_to_its_hand_derived_pixel_and_back(golden_id):
+    g = GOLDEN[golden_id]
+    cam = conica.MODELS[g.model].from_params(g.params)
+    uv, valid = cam.project(np.array(g.X))
+    assert valid
+    np.testing.assert_allclose(uv, g.uv, rtol=0, atol=CLOSED_FORM_PX)
+    ray, ok = cam.unproject(np.array(g.uv))
+    assert ok
+    np.testing.assert_allclose(ray, np.array(g.X) / np.linalg.norm(g.X), rtol=0, atol=CLOSED_FORM_RAY)
 
 
 # --- EUCM against pycolmap ---------------------------------------------------
@@ -107,26 +130,12 @@ def _eucm_eq37(params, uv):
     return p / np.linalg.norm(p, axis=1, keepdims=True)
 
 
-def test_eucm_worked_example():
-    # alpha = 0.5, beta = 1, X = (3, 4, 12): rho = 13, eta = 6.5 + 6 = 12.5,
-    # m = (0.24, 0.32); fu = fv = 100, u0 = 50, v0 = 40 gives (74, 72).
-    cam = conica.EUCM(fu=100, fv=100, u0=50, v0=40, alpha=0.5, beta=1.0, size=(100, 80))
-    uv, valid = cam.project(np.array([3.0, 4.0, 12.0]))
-    assert valid
-    np.testing.assert_allclose(uv, [74.0, 72.0], rtol=0, atol=1e-12)
-    # Back: r^2 = 0.16, eq. 37 at alpha = 0.5: z = (1 - 0.25 * 0.16) / 1 = 0.96
-    # (the parabola z = 1 - r^2 / 4 of eq. 26), so the ray is (0.24, 0.32, 0.96) / 1.04.
-    ray, ok = cam.unproject(np.array([74.0, 72.0]))
-    assert ok
-    np.testing.assert_allclose(ray, np.array([0.24, 0.32, 0.96]) / 1.04, rtol=0, atol=1e-15)
-
-
 @pytest.mark.parametrize("sample_id", EUCM_IDS)
 def test_eucm_matches_eq11_by_hand(sample_id):
     cam = SAMPLES[sample_id].camera()
     X = sphere_directions(N)
     uv, valid = cam.project(X)
-    np.testing.assert_allclose(uv[valid], _eucm_eq11(cam.params, X[valid]), rtol=0, atol=CLOSED_FORM_PX)
+    np.testing.assert_allclose(uv[valid], _eucm_eq11(cam.params, X[valid]), rtol=CLOSED_FORM_RTOL, atol=CLOSED_FORM_PX)
 
 
 @pytest.mark.parametrize("sample_id", EUCM_IDS)

@@ -16,7 +16,7 @@ from hypothesis.extra import numpy as hnp
 
 import conica
 import finite_differences as fd
-from camera_samples import SAMPLES, samples_of
+from camera_samples import COMMON_OUT_OF_DOMAIN, MODEL_FIXTURES, OUT_OF_DOMAIN, SAMPLES, samples_of
 from sampling import direction, interior_directions, plane_pixels, ray_angle, sphere_directions
 
 EPS = np.finfo(float).eps
@@ -37,6 +37,11 @@ REL_STEP_X = 1e-6  # of |X|
 STEP_PX = 1e-3  # unprojection steps: iterative inverses are exact to 1e-10 px only
 REL_STEP_PARAMS = 1e-6  # of max(1, |p|), or less: see finite_differences.d_uv_d_params
 ROUNDING_ULPS = 64  # rounding noise of one model evaluation, in ulps of its output
+# Where a model's formula cancels, its rounding noise is measured instead: the
+# spread of one pixel computed from X scaled by these factors, times this
+# (a Richardson-refined central difference triples the noise of its terms).
+NOISE_SCALES = (0.55, 0.7, 1.3, 3.1)
+NOISE_SPREAD_FACTOR = 16
 ITERATIVE_TOL_PX = 1e-10  # the convergence target of iterative unprojection
 
 # Parameter order fixed by the conventions (common brief, docs/conventions.md).
@@ -56,7 +61,11 @@ def _past_90(directions: np.ndarray) -> int:
 
 
 def test_every_model_has_a_sample(model):
-    assert samples_of(model), f"model {model!r} has no sample in camera_samples.SAMPLES: add one"
+    assert samples_of(model), f"model {model!r} has no sample in tests/fixtures/models.json: add one"
+
+
+def test_the_fixture_file_holds_registered_models_only():
+    assert set(MODEL_FIXTURES) == set(conica.MODELS)
 
 
 @pytest.mark.parametrize("model", MODELS_PAST_90)
@@ -210,6 +219,8 @@ def test_double_sphere_boundary(sample_id):
     b = xi * (1 - w1 * w1)
     z = -b - math.sqrt(b * b - xi * xi + w1 * w1 * (1 + xi * xi))
     limit = math.acos(z)
+    if limit >= math.pi:  # alpha = 0.5 (w1 = 1): only straight back is lost
+        pytest.skip("no boundary short of straight back")
     _, valid = cam.project(direction([limit - 1e-9, limit + 1e-9], [1.0, 1.0]))
     assert valid.tolist() == [True, False]
 
@@ -220,20 +231,27 @@ def _interior_jacobian_points(cam: conica.CameraModel) -> np.ndarray:
     return rays * scale[:, None]
 
 
-def _projection_noise(uv: np.ndarray) -> np.ndarray:
-    """Rounding noise of the pixels, per point, (n, 1, 1)."""
-    return (ROUNDING_ULPS * EPS * np.abs(uv).max(axis=1))[:, None, None]
+def _projection_noise(cam, X: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    """Rounding noise of the pixels, per point, (n, 1, 1): ROUNDING_ULPS ulps of
+    the pixel, or more where the model's formula cancels (UCM's z + xi |X|
+    next to straight back at xi = 1, say): NOISE_SPREAD_FACTOR times the
+    spread of the pixels of X scaled by factors that round it differently but
+    keep its direction (every model depends on the direction only)."""
+    spread = np.max([np.abs(cam.project(X * s)[0] - uv).max(axis=1) for s in NOISE_SCALES], axis=0)
+    noise = np.maximum(ROUNDING_ULPS * EPS * np.abs(uv).max(axis=1), NOISE_SPREAD_FACTOR * spread)
+    return noise[:, None, None]
 
 
 def _check_d_uv_d_X(cam, X, uv, analytic):
     h = REL_STEP_X * np.linalg.norm(X, axis=1)[:, None, None]
-    fd.assert_matches(analytic, fd.d_uv_d_X(cam, X, REL_STEP_X), JACOBIAN_RTOL, _projection_noise(uv) / h,
+    fd.assert_matches(analytic, fd.d_uv_d_X(cam, X, REL_STEP_X), JACOBIAN_RTOL, _projection_noise(cam, X, uv) / h,
                       "d_uv_d_X")
 
 
 def _check_d_uv_d_params(cam, X, uv, analytic):
     numeric, h = fd.d_uv_d_params(cam, X, REL_STEP_PARAMS)
-    fd.assert_matches(analytic, numeric, JACOBIAN_RTOL, _projection_noise(uv) / h[:, None, :], "d_uv_d_params")
+    fd.assert_matches(analytic, numeric, JACOBIAN_RTOL, _projection_noise(cam, X, uv) / h[:, None, :],
+                      "d_uv_d_params")
 
 
 def _check_d_ray_d_uv(cam, uv, analytic):
@@ -353,20 +371,8 @@ def test_construction_names_an_unknown_parameter(model):
         conica.MODELS[model](**_params_of(model), gamma=0.5, size=(640, 480))
 
 
-# (parameter, value outside the domain) for every model, then per model.
-COMMON_OUT_OF_DOMAIN = [("fu", 0.0), ("fv", -300.0), ("u0", math.nan), ("v0", math.inf)]
-OUT_OF_DOMAIN = {
-    "eucm": [("alpha", -0.01), ("alpha", 1.5), ("beta", 0.0), ("beta", -1.0)],
-    "ucm": [("xi", -0.1)],
-    "ucmd": [("xi", -1.0), ("k1", math.nan)],
-    "ds": [("xi", -1.0), ("xi", -2.0), ("xi", 1.5), ("alpha", -0.1), ("alpha", 1.2)],
-    "kb4": [("k3", math.inf)],
-    "pinhole": [("k6", math.nan)],
-}
-
-
 def test_every_model_has_out_of_domain_cases(model):
-    assert model in OUT_OF_DOMAIN
+    assert OUT_OF_DOMAIN.get(model), f"model {model!r} has no out_of_domain values in tests/fixtures/models.json"
 
 
 @pytest.mark.parametrize("model_name,name,value", [

@@ -158,26 +158,30 @@ TEST(MakeCamera, RejectsUnknownNames) {
 
 // --- Model-specific parameter domains --------------------------------------
 
+/// The index of the parameter called `name`, or -1.
 template <typename Model>
-void expect_domain_error(const std::vector<double>& params, const char* name) {
-  typename Model::Params p;
-  for (int i = 0; i < Model::kNumParams; ++i) p[i] = params[i];
-  std::string why;
-  EXPECT_FALSE(Model::params_valid(p, &why)) << Model::kName << " accepted " << str(p);
-  EXPECT_TRUE(mentions(why, name)) << "'" << why << "' does not name " << name;
+int param_index(const std::string& name) {
+  for (int i = 0; i < Model::kNumParams; ++i) {
+    if (name == Model::kParamNames[i]) return i;
+  }
+  return -1;
 }
 
-TEST(ParamsValid, RejectsShapeParametersOutsideTheirDomain) {
-  expect_domain_error<conica::EUCM<double>>({300, 300, 320, 240, 1.2, 1.0}, "alpha");
-  expect_domain_error<conica::EUCM<double>>({300, 300, 320, 240, -0.1, 1.0}, "alpha");
-  expect_domain_error<conica::EUCM<double>>({300, 300, 320, 240, 0.6, 0.0}, "beta");
-  expect_domain_error<conica::EUCM<double>>({300, 300, 320, 240, 0.6, -1.0}, "beta");
-  expect_domain_error<conica::EUCM<double>>({-1, 300, 320, 240, 0.6, 1.0}, "fu");
-  expect_domain_error<conica::EUCM<double>>({300, 300, 320, 240, kNaN, 1.0}, "alpha");
-  expect_domain_error<conica::UCM<double>>({300, 300, 320, 240, -0.1}, "xi");
-  expect_domain_error<conica::UCMD<double>>({300, 300, 320, 240, -0.5, 0, 0, 0, 0, 0}, "xi");
-  expect_domain_error<conica::DoubleSphere<double>>({300, 300, 320, 240, -1.0, 0.5}, "xi");
-  expect_domain_error<conica::DoubleSphere<double>>({300, 300, 320, 240, 0.2, 1.2}, "alpha");
+// Each out-of-domain value of the fixture, set into the model's first sample.
+TYPED_TEST(EdgeCases, ParamsValidRejectsTheFixturesOutOfDomainValuesAndNamesThem) {
+  using Model = TypeParam;
+  const typename Model::Params good = params_of<Model>(SamplesOf<Model>::get().front());
+  const std::vector<OutOfDomain> cases = out_of_domain_of(Model::kName);
+  ASSERT_FALSE(cases.empty());
+  for (const OutOfDomain& c : cases) {
+    const int i = param_index<Model>(c.param);
+    ASSERT_GE(i, 0) << Model::kName << " has no parameter " << c.param;
+    typename Model::Params p = good;
+    p[i] = c.value;
+    std::string why;
+    EXPECT_FALSE(Model::params_valid(p, &why)) << Model::kName << " accepted " << c.param << " = " << c.value;
+    EXPECT_TRUE(mentions(why, c.param)) << "'" << why << "' does not name " << c.param;
+  }
 }
 
 // --- EUCM and UCM ------------------------------------------------------------

@@ -3,7 +3,8 @@
 The data are made with the model core, no images: a 9 x 6 board of 25 mm
 squares seen from seeded poses that keep every corner valid and 10 px inside
 the image, its corners projected through a known camera (one per model, the
-same as cpp/tests/calib/calib_cameras.hpp), optionally with Gaussian noise.
+"solver" entries of tests/fixtures/models.json, which the C++ solver tests
+read too), optionally with Gaussian noise.
 The truth is therefore known exactly; the expected values below are that
 truth, never the solver's own output.
 """
@@ -11,12 +12,13 @@ truth, never the solver's own output.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Dict, List, Tuple
+from typing import List
 
 import numpy as np
 import pytest
 
 import conica
+from camera_samples import SOLVER_CAMERAS
 from conica import _core
 
 COLS, ROWS, SQUARE = 9, 6, 0.025
@@ -34,38 +36,8 @@ EXACT_RMS_PX = 1e-6
 NOISE_PX = 0.3
 
 
-@dataclass(frozen=True)
-class Lens:
-    truth: Tuple[float, ...]
-    size: Tuple[int, int]
-    fixed: Tuple[str, ...]  #: held at the truth
-    start: Tuple[float, ...]  #: the perturbed start of the solve
-
-
-LENSES: Dict[str, Lens] = {
-    # The paper's FE185C057HA-1 (Table I: alpha 0.629, beta 1.02) at 1296 x 966.
-    "eucm": Lens((350, 350, 648, 483, 0.63, 1.02), (1296, 966), (), (330, 365, 640, 490, 0.58, 1.1)),
-    # The same lens as UCM: xi = alpha / (1 - alpha), fu = fu_eucm / (1 - alpha).
-    "ucm": Lens((946, 946, 648, 483, 1.7), (1296, 966), (), (900, 980, 640, 490, 1.5)),
-    # Mei-style, k3 fixed at zero as OpenCV's omnidir does by default.
-    "ucmd": Lens(
-        (720, 722, 650, 480, 0.95, -0.12, 0.03, 0.0, 4e-4, -3e-4),
-        (1296, 966),
-        ("k3",),
-        (700, 700, 640, 490, 0.9, 0, 0, 0, 0, 0),
-    ),
-    # Like Basalt's TUM-VI double-sphere calibration, scaled to 1296 x 966.
-    "ds": Lens((400, 401, 650, 480, -0.18, 0.59), (1296, 966), (), (380, 420, 640, 490, -0.1, 0.55)),
-    # A 190 degree equidistant-like fisheye.
-    "kb4": Lens((380, 381, 650, 480, 0.02, -0.01, 0.003, -0.0005), (1296, 966), (), (360, 400, 640, 490, 0, 0, 0, 0)),
-    # Barrel distortion; the rational k4..k6 fixed at zero as OpenCV does by default.
-    "pinhole": Lens(
-        (900, 902, 650, 480, -0.28, 0.09, 6e-4, -4e-4, -0.01, 0, 0, 0),
-        (1296, 966),
-        ("k4", "k5", "k6"),
-        (860, 940, 640, 490, 0, 0, 0, 0, 0, 0, 0, 0),
-    ),
-}
+#: The camera per model, from the "solver" entries of tests/fixtures/models.json.
+LENSES = SOLVER_CAMERAS
 
 
 def rotation(q: np.ndarray) -> np.ndarray:

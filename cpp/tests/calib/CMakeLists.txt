@@ -10,7 +10,7 @@ add_executable(conica_calib_tests
   solve_recovery_test.cpp
   solve_options_test.cpp
   solve_errors_test.cpp)
-target_link_libraries(conica_calib_tests PRIVATE conica::calib GTest::gtest_main)
+target_link_libraries(conica_calib_tests PRIVATE conica::calib conica_test_fixtures GTest::gtest_main)
 target_compile_options(conica_calib_tests PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 
 gtest_discover_tests(conica_calib_tests DISCOVERY_TIMEOUT 60)
