@@ -71,6 +71,11 @@ void bind_model(nb::module_& m, int id) {
   cls.attr("param_names") = nb::tuple(nb::cast(names));
   cls.attr("lower_bounds") = nb::tuple(nb::cast(std::vector<double>(Camera::kLowerBounds.begin(), Camera::kLowerBounds.end())));
   cls.attr("upper_bounds") = nb::tuple(nb::cast(std::vector<double>(Camera::kUpperBounds.begin(), Camera::kUpperBounds.end())));
+  cls.attr("neutral_shape") =
+      nb::tuple(nb::cast(std::vector<double>(Camera::kNeutralShape.begin(), Camera::kNeutralShape.end())));
+  cls.attr("default_fixed") =
+      nb::tuple(nb::cast(std::vector<std::string>(Camera::kDefaultFixed.begin(), Camera::kDefaultFixed.end())));
+  cls.attr("max_fit_angle") = Camera::kMaxFitAngle;
 
   cls.def("__init__",
           [](Camera* self, const ParamVector& p) {
@@ -89,6 +94,14 @@ void bind_model(nb::module_& m, int id) {
         return why;
       },
       nb::arg("params"), "The first problem with params, or '' where they are in the model's domain.");
+
+  cls.def_static(
+      "seed_from_eucm",
+      [](const ParamVector& eucm) {
+        const auto p = Camera::seed_from_eucm(to_params<conica::EUCM<double>>(eucm));
+        return std::vector<double>(p.data(), p.data() + N);
+      },
+      nb::arg("eucm_params"), "The start of a fit of this model to the EUCM camera with eucm_params.");
 
   cls.def_prop_ro("params", [](const Camera& c) {
     std::vector<double> v(c.params().data(), c.params().data() + N);

@@ -184,6 +184,43 @@ TYPED_TEST(EdgeCases, ParamsValidRejectsTheFixturesOutOfDomainValuesAndNamesThem
   }
 }
 
+// --- The per-model facts of the headers -------------------------------------
+
+TYPED_TEST(EdgeCases, NeutralShapeDefaultFixedAndMaxFitAngleAreInTheModelsTerms) {
+  using Model = TypeParam;
+  typename Model::Params p = params_of<Model>(SamplesOf<Model>::get().front());
+  for (int i = 0; i < Model::kNumParams - 4; ++i) p[4 + i] = Model::kNeutralShape[i];
+  std::string why;
+  EXPECT_TRUE(Model::params_valid(p, &why)) << "the neutral shape: " << why;
+  for (const char* name : Model::kDefaultFixed) EXPECT_GE(param_index<Model>(name), 0) << name;
+  EXPECT_GT(Model::kMaxFitAngle, 0.0);
+  EXPECT_LE(Model::kMaxFitAngle, kPi);
+}
+
+// A seed is in the model's domain, keeps EUCM's principal point and agrees
+// with the EUCM camera to first order on the optical axis, where every model
+// is m = (x, y) / z times its focal scale: the fit starts from the right
+// focal length.
+TYPED_TEST(EdgeCases, SeedFromEucmIsInTheDomainAndMatchesTheEucmCameraOnTheAxis) {
+  using Model = TypeParam;
+  using EUCMd = conica::EUCM<double>;
+  constexpr double kAxisJacobianTolerance = 1e-12;  // relative: a few roundings of the focal scale
+  const Vec3d axis = Vec3d::UnitZ();
+  for (const Sample& s : SamplesOf<EUCMd>::get()) {
+    const EUCMd eucm = make_model<EUCMd>(s);
+    const typename Model::Params seed = Model::seed_from_eucm(eucm.params());
+    std::string why;
+    ASSERT_TRUE(Model::params_valid(seed, &why)) << s.name << ": " << why;
+    Vec2d uv_eucm, uv_seed;
+    conica::Mat23<double> d_eucm, d_seed;
+    ASSERT_TRUE(eucm.project(axis, uv_eucm, &d_eucm));
+    ASSERT_TRUE(Model(seed).project(axis, uv_seed, &d_seed)) << s.name;
+    EXPECT_EQ(uv_seed, uv_eucm) << s.name;
+    EXPECT_LE((d_seed - d_eucm).norm(), kAxisJacobianTolerance * d_eucm.norm())
+        << s.name << ": " << str(Eigen::MatrixXd(d_seed)) << " vs " << str(Eigen::MatrixXd(d_eucm));
+  }
+}
+
 // --- EUCM and UCM ------------------------------------------------------------
 
 using EUCMd = conica::EUCM<double>;

@@ -1,10 +1,13 @@
 """Camera models over numpy arrays.
 
 Every model registered in the C++ core (``cpp/include/conica/registry.hpp``)
-appears here as a class of the same name: :class:`EUCM`, :class:`UCM`,
-:class:`UCMD`, :class:`DoubleSphere`, :class:`KannalaBrandt4` and
-:class:`Pinhole`. The batch work runs in C++; this module only checks shapes,
-allocates the outputs and reshapes them. Conventions (pixel centres, axes,
+appears here as a class of the same name (``MODELS`` lists them: :class:`EUCM`,
+:class:`UCM`, :class:`UCMD`, :class:`DoubleSphere`, :class:`KannalaBrandt4`,
+:class:`Pinhole`, ...), with the facts its header declares: parameter names,
+bounds, the neutral shape a fit starts from, the parameters a calibration
+holds fixed by default, the largest ray angle a fit uses, and how to seed a
+fit from a solved EUCM camera. The batch work runs in C++; this module only
+checks shapes, allocates the outputs and reshapes them. Conventions (pixel centres, axes,
 parameter order, Jacobian layout) are in ``docs/conventions.md``.
 
 Example
@@ -49,6 +52,12 @@ class CameraModel:
     param_names: Tuple[str, ...] = ()
     lower_bounds: Tuple[float, ...] = ()  #: closed bounds for an optimiser, in param order
     upper_bounds: Tuple[float, ...] = ()
+    #: the shape parameters (everything after fu fv u0 v0) a fit starts from when nothing is known
+    neutral_shape: Tuple[float, ...] = ()
+    #: the parameters a calibration holds fixed unless told otherwise
+    default_fixed: Tuple[str, ...] = ()
+    #: the largest ray angle from the axis (radians) a fit to another camera uses; pi: no cap
+    max_fit_angle: float = 0.0
     _core_class: Any = None
 
     def __init__(self, *, size: Optional[Sequence[int]] = None, **params: float) -> None:
@@ -90,6 +99,15 @@ class CameraModel:
         self = cls.__new__(cls)
         self._init(values.copy(), size)
         return self
+
+    @classmethod
+    def seed_from_eucm(cls, eucm_camera: "CameraModel") -> "CameraModel":
+        """The start of a fit of this model to a solved EUCM camera (declared in
+        the model's C++ header: UCM's xi from alpha, paper section III, say),
+        with ``eucm_camera``'s image size."""
+        if eucm_camera.model != "eucm":
+            raise ValueError(f"seed_from_eucm needs an eucm camera, got {eucm_camera.model}")
+        return cls.from_params(cls._core_class.seed_from_eucm(eucm_camera.params), size=eucm_camera.size)
 
     @property
     def params(self) -> np.ndarray:
@@ -172,6 +190,9 @@ def _make_class(core_class: Any) -> type:
         "param_names": names,
         "lower_bounds": tuple(core_class.lower_bounds),
         "upper_bounds": tuple(core_class.upper_bounds),
+        "neutral_shape": tuple(core_class.neutral_shape),
+        "default_fixed": tuple(core_class.default_fixed),
+        "max_fit_angle": float(core_class.max_fit_angle),
         "_core_class": core_class,
         "__doc__": doc,
         "__module__": "conica",

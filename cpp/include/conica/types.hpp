@@ -15,6 +15,8 @@ namespace conica {
 
 /// +infinity, for parameter bounds.
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
+/// pi to double precision.
+inline constexpr double kPi = 3.14159265358979323846;
 
 template <typename S> using Vec2 = Eigen::Matrix<S, 2, 1>;
 template <typename S> using Vec3 = Eigen::Matrix<S, 3, 1>;

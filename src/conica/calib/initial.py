@@ -22,17 +22,19 @@ projection parameters" that were chosen by hand. Here they are found:
 
 For other models, :func:`fit_model` fits their parameters to a camera of
 another model (the solved EUCM, in the pipeline) by least squares on the
-pixels of rays spread over the angles the board covered, starting from the
-model's own neutral values (:data:`NEUTRAL_SHAPE`): KB4 from the
-equidistant k = 0, pinhole from no distortion, UCM from xi = alpha / (1 - alpha)
-(exact when beta = 1, paper section III), Double Sphere from xi = 0 (where it
-equals EUCM with beta = 1).
+pixels of rays spread over the angles the board covered (up to the model's
+``max_fit_angle``: 75 deg for the pinhole, which sees less than 90), starting
+from the model's ``seed_from_eucm``, which each model's C++ header declares:
+KB4 from the equidistant k = 0, pinhole from no distortion, UCM from
+xi = alpha / (1 - alpha) (exact when beta = 1, paper section III), Double
+Sphere from xi = 0 (where it equals EUCM with beta = 1). From a camera of
+another model the start is its fu fv u0 v0 and the model's ``neutral_shape``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Dict, Optional, Sequence, Tuple, Type
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -40,28 +42,12 @@ from ..models import MODELS, CameraModel
 from .observations import Observations
 from .poses import rotation_to_quaternion, rotations_from_rays
 
-__all__ = ["InitialEstimate", "initial_eucm", "frame_poses", "fit_model", "max_observed_angle", "NEUTRAL_SHAPE"]
+__all__ = ["InitialEstimate", "initial_eucm", "frame_poses", "fit_model", "max_observed_angle"]
 
-NEUTRAL_ALPHA, NEUTRAL_BETA = 0.5, 1.0
 #: Focal lengths tried, as multiples of the image's larger side.
 FOCAL_RANGE = (0.03, 20.0)
 FOCAL_GRID_POINTS = 60
 GOLDEN_ITERATIONS = 25
-#: Model shape parameters (everything after fu fv u0 v0) a fit starts from.
-NEUTRAL_SHAPE: Dict[str, Dict[str, float]] = {
-    "eucm": {"alpha": NEUTRAL_ALPHA, "beta": NEUTRAL_BETA},
-    "ucm": {"xi": 1.0},
-    "ucmd": {"xi": 1.0, "k1": 0.0, "k2": 0.0, "k3": 0.0, "k4": 0.0, "k5": 0.0},
-    "ds": {"xi": 0.0, "alpha": 0.5},
-    "kb4": {"k1": 0.0, "k2": 0.0, "k3": 0.0, "k4": 0.0},
-    "pinhole": {n: 0.0 for n in ("k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6")},
-}
-#: EUCM's alpha = 1 has no UCM equivalent (xi = alpha / (1 - alpha) would be
-#: infinite); a UCM fit starts from xi = 99 at most.
-MAX_ALPHA_FOR_UCM = 0.99
-#: A pinhole sees less than 90°; fit it on rays up to this angle from the axis.
-PINHOLE_MAX_FIT_ANGLE = np.radians(75.0)
-
 
 @dataclass
 class InitialEstimate:
@@ -101,8 +87,8 @@ def frame_poses(camera: CameraModel, obs: Observations) -> Tuple[np.ndarray, np.
 
 def _neutral_eucm(obs: Observations, f: float) -> CameraModel:
     w, h = obs.image_size
-    return MODELS["eucm"].from_params([f, f, (w - 1) / 2, (h - 1) / 2, NEUTRAL_ALPHA, NEUTRAL_BETA],
-                                      size=obs.image_size)
+    eucm = MODELS["eucm"]
+    return eucm.from_params([f, f, (w - 1) / 2, (h - 1) / 2, *eucm.neutral_shape], size=obs.image_size)
 
 
 def _score(obs: Observations, log_f: float) -> float:
@@ -145,33 +131,22 @@ def _sample_rays(max_angle: float, n_angles: int = 40, n_azimuths: int = 16) -> 
     return np.vstack([[0.0, 0.0, 1.0], rays])
 
 
-def _start_params(cls: Type[CameraModel], source: CameraModel) -> np.ndarray:
-    fu, fv, u0, v0 = source.params[:4]
-    shape = dict(NEUTRAL_SHAPE[cls.model])
-    scale = 1.0
-    if source.model == "eucm" and cls.model in ("ucm", "ucmd"):
-        alpha = min(source.params[4], MAX_ALPHA_FOR_UCM)
-        shape["xi"] = alpha / (1 - alpha)  # section III: alpha = xi / (1 + xi)
-        scale = 1 + shape["xi"]  # fu_ucm = (1 + xi) fu_eucm
-    if source.model == "eucm" and cls.model == "ds":
-        shape["alpha"] = source.params[4]
-    return np.array([fu * scale, fv * scale, u0, v0] + [shape[n] for n in cls.param_names[4:]])
-
-
 def fit_model(model: str, source: CameraModel, max_angle: float, fixed: Sequence[str] = (),
               iterations: int = 100) -> CameraModel:
     """The camera of ``model`` whose pixels best match ``source``'s (least
     squares) on rays up to ``max_angle`` radians from the axis (capped for
     the pinhole), by Levenberg-Marquardt within the model's bounds from the
-    neutral start of the module text; ``fixed`` parameters keep their start."""
+    start of the module text; ``fixed`` parameters keep their start."""
     cls = MODELS[model]
-    if model == "pinhole":
-        max_angle = min(max_angle, PINHOLE_MAX_FIT_ANGLE)
-    rays = _sample_rays(max_angle)
+    rays = _sample_rays(min(max_angle, cls.max_fit_angle))
     target_uv, ok = source.project(rays)
     rays, target_uv = rays[ok], target_uv[ok]
     lower, upper = np.array(cls.lower_bounds), np.array(cls.upper_bounds)
-    params = np.clip(_start_params(cls, source), lower, upper)
+    if source.model == "eucm":
+        start = cls.seed_from_eucm(source).params
+    else:
+        start = np.concatenate([source.params[:4], cls.neutral_shape])
+    params = np.clip(start, lower, upper)
     free = np.array([n not in fixed for n in cls.param_names])
 
     def evaluate(p: np.ndarray):

@@ -40,7 +40,6 @@ inline const char* to_string(ConicType t) {
 /// alpha > 0.5 it is the widest point of the ellipse,
 /// (r, z) = (1 / sqrt((2 alpha - 1) beta), -(1 - alpha) / (2 alpha - 1)) (eq. 39).
 inline double eucm_max_ray_angle(double alpha, double beta) {
-  constexpr double kPi = 3.14159265358979323846;
   if (alpha == 0.5) return kPi;
   if (alpha < 0.5) return kPi / 2 + std::atan(alpha * std::sqrt(beta / (1 - 2 * alpha)));
   return kPi / 2 + std::atan((1 - alpha) * std::sqrt(beta / (2 * alpha - 1)));

@@ -47,6 +47,21 @@ class DoubleSphere {
   /// never reached by a converging solve).
   static constexpr std::array<double, kNumParams> kLowerBounds = {0, 0, -kInf, -kInf, -1, 0};
   static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, 1, 1};
+  /// The shape a fit starts from when nothing is known: xi = 0, where the
+  /// model is EUCM with beta = 1 (zeta = z, d2 = |X|), and EUCM's neutral
+  /// alpha = 0.5.
+  static constexpr std::array<double, kNumParams - 4> kNeutralShape = {0.0, 0.5};
+  /// Parameters a calibration holds fixed unless told otherwise: none.
+  static constexpr std::array<const char*, 0> kDefaultFixed = {};
+  /// The largest ray angle from the axis a fit to another camera uses: no cap.
+  static constexpr double kMaxFitAngle = kPi;
+  /// The start of a fit of this model to a solved EUCM camera: xi = 0 and
+  /// EUCM's alpha (the same camera where EUCM's beta is 1).
+  static VecN<double, kNumParams> seed_from_eucm(const VecN<double, 6>& eucm) {
+    VecN<double, kNumParams> out = detail::eucm_intrinsics_and<kNumParams>(eucm, kNeutralShape);
+    out[5] = eucm[4];
+    return out;
+  }
 
   explicit DoubleSphere(const Params& params) : params_(params) {}
   const Params& params() const { return params_; }

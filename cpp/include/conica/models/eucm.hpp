@@ -43,6 +43,20 @@ class EUCM {
   /// never reached by a converging solve).
   static constexpr std::array<double, kNumParams> kLowerBounds = {0, 0, -kInf, -kInf, 0, 0};
   static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, 1, kInf};
+  /// The shape a fit starts from when nothing is known: alpha = 0.5, beta = 1,
+  /// the parabola of eq. 26 (the stereographic r = 2 f tan(theta / 2)), which
+  /// unprojects every pixel (eq. 38 holds for alpha <= 0.5) and projects every
+  /// ray but the one straight back.
+  static constexpr std::array<double, kNumParams - 4> kNeutralShape = {0.5, 1.0};
+  /// Parameters a calibration holds fixed unless told otherwise: none.
+  static constexpr std::array<const char*, 0> kDefaultFixed = {};
+  /// The largest ray angle from the axis a fit to another camera uses: no cap.
+  static constexpr double kMaxFitAngle = kPi;
+  /// The start of a fit of this model to a solved EUCM camera: its fu fv u0 v0
+  /// and the neutral shape (the fit's start, not the camera itself).
+  static VecN<double, kNumParams> seed_from_eucm(const VecN<double, 6>& eucm) {
+    return detail::eucm_intrinsics_and<kNumParams>(eucm, kNeutralShape);
+  }
 
   explicit EUCM(const Params& params)
       : params_(params), inv_fu_(Scalar(1) / params[0]), inv_fv_(Scalar(1) / params[1]) {}

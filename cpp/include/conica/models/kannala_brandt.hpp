@@ -40,6 +40,18 @@ class KannalaBrandt4 {
   /// never reached by a converging solve).
   static constexpr std::array<double, kNumParams> kLowerBounds = {0, 0, -kInf, -kInf, -kInf, -kInf, -kInf, -kInf};
   static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf};
+  /// The shape a fit starts from when nothing is known: k = 0, the
+  /// equidistant lens theta_d = theta.
+  static constexpr std::array<double, kNumParams - 4> kNeutralShape = {0.0, 0.0, 0.0, 0.0};
+  /// Parameters a calibration holds fixed unless told otherwise: none.
+  static constexpr std::array<const char*, 0> kDefaultFixed = {};
+  /// The largest ray angle from the axis a fit to another camera uses: no cap.
+  static constexpr double kMaxFitAngle = kPi;
+  /// The start of a fit of this model to a solved EUCM camera: its fu fv u0 v0
+  /// and the neutral shape.
+  static VecN<double, kNumParams> seed_from_eucm(const VecN<double, 6>& eucm) {
+    return detail::eucm_intrinsics_and<kNumParams>(eucm, kNeutralShape);
+  }
 
   explicit KannalaBrandt4(const Params& params)
       : params_(params),
@@ -292,7 +304,6 @@ class KannalaBrandt4 {
   }
 
   static double compute_theta_max(const Params& p) {
-    constexpr double kPi = 3.14159265358979323846;
     return std::min(kPi, detail::first_nonpositive([&p](double t) { return d_theta_d_of(p, t); }, 1e-6, kPi,
                                                    4096, false));
   }

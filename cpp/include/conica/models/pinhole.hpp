@@ -37,6 +37,21 @@ class Pinhole {
   /// never reached by a converging solve).
   static constexpr std::array<double, kNumParams> kLowerBounds = {0, 0, -kInf, -kInf, -kInf, -kInf, -kInf, -kInf, -kInf, -kInf, -kInf, -kInf};
   static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf};
+  /// The shape a fit starts from when nothing is known: no distortion, the
+  /// plain pinhole of eq. 1.
+  static constexpr std::array<double, kNumParams - 4> kNeutralShape = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  /// Parameters a calibration holds fixed unless told otherwise: the rational
+  /// denominator k4 k5 k6 of eq. 5, as OpenCV does without CALIB_RATIONAL_MODEL.
+  static constexpr std::array<const char*, 3> kDefaultFixed = {"k4", "k5", "k6"};
+  /// The largest ray angle from the axis a fit to another camera uses: a
+  /// pinhole sees less than 90 deg, and near 90 deg its pixels run off to
+  /// infinity, so 75 deg.
+  static constexpr double kMaxFitAngle = 75.0 * (kPi / 180.0);
+  /// The start of a fit of this model to a solved EUCM camera: its fu fv u0 v0
+  /// and no distortion.
+  static VecN<double, kNumParams> seed_from_eucm(const VecN<double, 6>& eucm) {
+    return detail::eucm_intrinsics_and<kNumParams>(eucm, kNeutralShape);
+  }
 
   explicit Pinhole(const Params& params) : params_(params), distortion_(coeffs(params)) {}
   const Params& params() const { return params_; }

@@ -14,6 +14,7 @@
 // UCM is EUCM with beta = 1, alpha = xi / (1 + xi), f_eucm = f_ucm / (1 + xi).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
@@ -37,6 +38,27 @@ class UCM {
   /// never reached by a converging solve).
   static constexpr std::array<double, kNumParams> kLowerBounds = {0, 0, -kInf, -kInf, 0};
   static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, kInf};
+  /// The shape a fit starts from when nothing is known: xi = 1, the parabolic
+  /// mirror, which is EUCM's neutral alpha = 0.5, beta = 1 (section III).
+  static constexpr std::array<double, kNumParams - 4> kNeutralShape = {1.0};
+  /// Parameters a calibration holds fixed unless told otherwise: none.
+  static constexpr std::array<const char*, 0> kDefaultFixed = {};
+  /// The largest ray angle from the axis a fit to another camera uses: no cap.
+  static constexpr double kMaxFitAngle = kPi;
+  /// EUCM's alpha = 1 has no UCM equivalent (xi = alpha / (1 - alpha) would be
+  /// infinite): a seed takes alpha = 0.99 (xi = 99) at most.
+  static constexpr double kMaxSeedAlpha = 0.99;
+  /// The start of a fit of this model to a solved EUCM camera. Section III:
+  /// EUCM with beta = 1 is UCM with alpha = xi / (1 + xi) and
+  /// f_eucm = f_ucm / (1 + xi), so xi = alpha / (1 - alpha) and the focal
+  /// lengths times 1 + xi (exact when beta = 1).
+  static VecN<double, kNumParams> seed_from_eucm(const VecN<double, 6>& eucm) {
+    const double alpha = std::min(eucm[4], kMaxSeedAlpha);
+    const double xi = alpha / (1 - alpha), scale = 1 + xi;
+    VecN<double, kNumParams> out;
+    out << eucm[0] * scale, eucm[1] * scale, eucm[2], eucm[3], xi;
+    return out;
+  }
 
   explicit UCM(const Params& params) : params_(params) {}
   const Params& params() const { return params_; }

@@ -36,6 +36,20 @@ class UCMD {
   /// never reached by a converging solve).
   static constexpr std::array<double, kNumParams> kLowerBounds = {0, 0, -kInf, -kInf, 0, -kInf, -kInf, -kInf, -kInf, -kInf};
   static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf};
+  /// The shape a fit starts from when nothing is known: UCM's xi = 1 and no
+  /// distortion.
+  static constexpr std::array<double, kNumParams - 4> kNeutralShape = {1.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  /// Parameters a calibration holds fixed unless told otherwise: none.
+  static constexpr std::array<const char*, 0> kDefaultFixed = {};
+  /// The largest ray angle from the axis a fit to another camera uses: no cap.
+  static constexpr double kMaxFitAngle = kPi;
+  /// The start of a fit of this model to a solved EUCM camera: UCM's seed
+  /// (ucm.hpp, section III) and no distortion.
+  static VecN<double, kNumParams> seed_from_eucm(const VecN<double, 6>& eucm) {
+    VecN<double, kNumParams> out;
+    out << UCM<double>::seed_from_eucm(eucm), 0.0, 0.0, 0.0, 0.0, 0.0;
+    return out;
+  }
 
   explicit UCMD(const Params& params)
       : params_(params), sphere_(unit_ucm(params[4])), distortion_(coeffs(params)) {}

@@ -3,6 +3,7 @@
 // checks of the parameter domain that every model makes.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -42,6 +43,17 @@ void fill_d_uv_d_params(const VecN<S, N>& params, const Vec2<S>& m,
       S(0), m[1], S(0), S(1);
   d_uv_d_params.row(0).template rightCols<N - 4>() = params[0] * d_m_d_shape.row(0);
   d_uv_d_params.row(1).template rightCols<N - 4>() = params[1] * d_m_d_shape.row(1);
+}
+
+/// fu fv u0 v0 of a solved EUCM camera (eq. 11's K) followed by `shape`: the
+/// seed of a fit of a model whose focal length means what EUCM's does on the
+/// optical axis (m = (x, y) / z to first order there).
+template <int N>
+VecN<double, N> eucm_intrinsics_and(const VecN<double, 6>& eucm, const std::array<double, N - 4>& shape) {
+  VecN<double, N> out;
+  out.template head<4>() = eucm.head<4>();
+  for (int i = 0; i < N - 4; ++i) out[4 + i] = shape[i];
+  return out;
 }
 
 /// Every value finite, fu > 0 and fv > 0. Writes the first problem to *why.

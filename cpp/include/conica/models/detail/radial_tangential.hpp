@@ -254,7 +254,7 @@ class RadialTangential {
     constexpr int kAzimuths = 32;
     const double r_max = std::sqrt(std::min(fold, kLargestR2));
     for (int a = 0; a < kAzimuths; ++a) {
-      const double phi = 2 * 3.14159265358979323846 * a / kAzimuths;
+      const double phi = 2 * kPi * a / kAzimuths;
       const double cp = std::cos(phi), sp = std::sin(phi);
       auto det = [&](double r) {
         Mat22<double> J;
