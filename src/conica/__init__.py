@@ -11,11 +11,13 @@ from .errors import CameraFileError
 from .fov import FieldOfView, field_of_view, max_ray_angle
 from .models import MODELS, CameraModel, model_class
 from .targets import Checkerboard
-from .models import DoubleSphere, EUCM, KannalaBrandt4, Pinhole, UCM, UCMD  # noqa: F401  (generated)
+
+# One class per model of the C++ registry (conica.EUCM, conica.KannalaBrandt4, ...).
+globals().update({cls.__name__: cls for cls in MODELS.values()})
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "Checkerboard", "CameraFileError", "CameraModel", "DoubleSphere", "EUCM", "FieldOfView", "KannalaBrandt4", "MODELS",
-    "Pinhole", "UCM", "UCMD", "eucm", "field_of_view", "load", "max_ray_angle", "model_class", "save",
-]
+    "Checkerboard", "CameraFileError", "CameraModel", "FieldOfView", "MODELS", "eucm", "field_of_view", "load",
+    "max_ray_angle", "model_class", "save",
+] + [cls.__name__ for cls in MODELS.values()]
