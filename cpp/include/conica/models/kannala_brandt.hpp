@@ -21,6 +21,7 @@
 #include "conica/models/detail/fold.hpp"
 #include "conica/models/detail/intrinsics.hpp"
 #include "conica/models/detail/iterative.hpp"
+#include "conica/models/detail/small_angle.hpp"
 #include "conica/types.hpp"
 
 namespace conica {
@@ -84,8 +85,8 @@ class KannalaBrandt4 {
     // g = theta / r, (dg/dr) / r and t2 = theta^2; near the axis from r^2
     // alone (no sqrt, so that Jets have finite derivatives on the axis too).
     Scalar g, dg_dr_over_r, t2;
-    if (z > Scalar(0) && r2 < Scalar(kSmallAngle * kSmallAngle) * z * z) {
-      near_axis_theta_over_r(r2, z, g, dg_dr_over_r);
+    if (z > Scalar(0) && r2 < Scalar(detail::kSmallAngle * detail::kSmallAngle) * z * z) {
+      detail::atan_over_r_near_axis(r2, z, g, dg_dr_over_r);
       t2 = r2 * g * g;
       if (!(detail::scalar_part(t2) < theta_max_ * theta_max_)) {
         uv.setConstant(detail::quiet_nan<Scalar>());
@@ -143,7 +144,7 @@ class KannalaBrandt4 {
     const Scalar td2 = m.squaredNorm();  // theta_d^2
     // ray = (s mx, s my, cos theta) with s = sin(theta) / theta_d = sinc(theta) / P(theta).
     Scalar t2, theta, s, cos_theta;  // theta^2 and (away from the axis) theta
-    const bool near_axis = td2 < Scalar(kSmallAngle * kSmallAngle);
+    const bool near_axis = td2 < Scalar(detail::kSmallAngle * detail::kSmallAngle);
     if (near_axis) {
       // theta P(theta) = theta_d solved for theta^2 from theta_d^2 alone,
       // t2 P(t2)^2 = td2, by Newton from t2 = td2 (Jet-safe on the axis).
@@ -158,7 +159,7 @@ class KannalaBrandt4 {
       }
       theta = Scalar(0);  // not used near the axis
       Scalar sinc, dsinc_over_theta;
-      sinc_cos(near_axis, t2, theta, sinc, dsinc_over_theta, cos_theta);
+      detail::sinc_cos(near_axis, t2, theta, sinc, dsinc_over_theta, cos_theta);
       s = sinc / poly(t2);
     } else {
       // 1 / theta_d taken here, where the division overlaps the solve.
@@ -176,7 +177,7 @@ class KannalaBrandt4 {
       // d theta / d theta_d = 1 / f' with f' = d theta_d / d theta;
       // (ds/dtheta) / theta = (dsinc_over_theta P - sinc Q) / P^2.
       Scalar sinc, dsinc_over_theta, unused_cos;
-      sinc_cos(near_axis, t2, theta, sinc, dsinc_over_theta, unused_cos);
+      detail::sinc_cos(near_axis, t2, theta, sinc, dsinc_over_theta, unused_cos);
       const Scalar P = poly(t2), Q = poly_derivative_over_theta(t2);
       const Scalar f_prime = P + t2 * Q;
       const Scalar ds_over_theta = (dsinc_over_theta * P - sinc * Q) / (P * P);
@@ -196,9 +197,6 @@ class KannalaBrandt4 {
   }
 
  private:
-  /// Below this ratio r / z the closed forms of theta / r and of sinc lose
-  /// digits to cancellation; their Taylor series are exact to double there.
-  static constexpr double kSmallAngle = 1e-2;
   /// Newton steps on t2 near the axis: quadratic from t2 = td2, whose error
   /// there is below k1 * 1e-4 relative, so 4 steps reach double precision.
   static constexpr int kNearAxisNewtonSteps = 4;
@@ -212,38 +210,6 @@ class KannalaBrandt4 {
   Scalar poly_derivative_over_theta(const Scalar& t2) const {
     return Scalar(2) * params_[4] +
            t2 * (Scalar(4) * params_[5] + t2 * (Scalar(6) * params_[6] + t2 * Scalar(8) * params_[7]));
-  }
-
-  /// Near the axis (r < kSmallAngle z, z > 0): g = theta / r and (dg/dr) / r
-  /// from their Taylor series in t^2 = r^2 / z^2, where the closed forms
-  /// atan(t) / t and (t / (1 + t^2) - atan t) / t^3 lose digits:
-  ///   atan(t)/t = 1 - t^2/3 + t^4/5 - t^6/7,
-  ///   (t/(1+t^2) - atan t)/t^3 = -2/3 + 4t^2/5 - 6t^4/7 + 8t^6/9.
-  static void near_axis_theta_over_r(const Scalar& r2, const Scalar& z, Scalar& g, Scalar& dg_dr_over_r) {
-    const Scalar tt = r2 / (z * z), iz = Scalar(1) / z;
-    g = iz * (Scalar(1) + tt * (Scalar(-1.0 / 3) + tt * (Scalar(1.0 / 5) + tt * Scalar(-1.0 / 7))));
-    dg_dr_over_r =
-        iz * iz * iz * (Scalar(-2.0 / 3) + tt * (Scalar(4.0 / 5) + tt * (Scalar(-6.0 / 7) + tt * Scalar(8.0 / 9))));
-  }
-
-  /// sin(theta) / theta, (d/dtheta (sin theta / theta)) / theta and cos(theta);
-  /// from t2 = theta^2 alone (Taylor series, exact to double for t2 well past
-  /// kSmallAngle^2) near the axis or below kSmallAngle, else from theta.
-  static void sinc_cos(bool near_axis, const Scalar& t2, const Scalar& theta, Scalar& sinc,
-                       Scalar& dsinc_over_theta, Scalar& cos_theta) {
-    using std::cos;
-    using std::sin;
-    if (near_axis || t2 < Scalar(kSmallAngle * kSmallAngle)) {
-      sinc = Scalar(1) + t2 * (Scalar(-1.0 / 6) + t2 * (Scalar(1.0 / 120) + t2 * Scalar(-1.0 / 5040)));
-      dsinc_over_theta =
-          Scalar(-1.0 / 3) + t2 * (Scalar(1.0 / 30) + t2 * (Scalar(-1.0 / 840) + t2 * Scalar(1.0 / 45360)));
-      cos_theta = Scalar(1) + t2 * (Scalar(-0.5) + t2 * (Scalar(1.0 / 24) + t2 * (Scalar(-1.0 / 720) +
-                                                                                  t2 * Scalar(1.0 / 40320))));
-    } else {
-      sinc = sin(theta) / theta;
-      dsinc_over_theta = (theta * cos(theta) - sin(theta)) / (theta * theta * theta);
-      cos_theta = cos(theta);
-    }
   }
 
   /// theta in [0, theta_max) with theta_d(theta) = target, by the safeguarded
