@@ -57,6 +57,17 @@ if(SKBUILD)
   install(TARGETS _core LIBRARY DESTINATION conica)
 endif()
 
+# tests/fixtures/models.json, the per-model fixtures both test suites read
+# (cpp/tests/fixtures.hpp); the model benchmarks take a camera from it for a
+# model without a published one. Read at run time: editing it needs no rebuild.
+if(CONICA_BUILD_TESTS OR CONICA_BUILD_BENCHMARKS)
+  add_library(conica_test_fixtures INTERFACE)
+  target_include_directories(conica_test_fixtures INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/tests)
+  target_compile_definitions(conica_test_fixtures INTERFACE
+    CONICA_TEST_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/tests/fixtures/models.json")
+  target_link_libraries(conica_test_fixtures INTERFACE Eigen3::Eigen)
+endif()
+
 if(CONICA_BUILD_TESTS)
   enable_testing()
   add_subdirectory(cpp/tests)

@@ -29,6 +29,7 @@
 
 #include "batch_loops.hpp"
 #include "conica/conica.hpp"
+#include "model_samples.hpp"
 
 namespace {
 
@@ -41,10 +42,11 @@ constexpr int kBatchSize = 4096;
 constexpr int kLargeBatchSize = 1000000;  // bench_models_python.py's N_POINTS
 constexpr std::uint64_t kSeed = 2016;
 
-/// A representative camera of each model and its image size; published
-/// calibrations where there is one. There is no default, so a newly
-/// registered model does not compile here until it is given one.
-/// benchmarks/bench_models_python.py uses the same cameras.
+/// A representative camera of each model and its image size: published
+/// calibrations, or cameras derived from them, for the models below
+/// (benchmarks/bench_models_python.py uses the same cameras); any other
+/// registered model is timed on the first sample of its entry in
+/// tests/fixtures/models.json (typical_camera).
 template <typename Camera>
 struct Typical;
 
@@ -103,6 +105,22 @@ struct Typical<conica::Pinhole<double>> {
   static constexpr int kWidth = 640, kHeight = 480;
 };
 
+template <typename Camera, typename = void>
+struct HasTypical : std::false_type {};
+template <typename Camera>
+struct HasTypical<Camera, std::void_t<decltype(Typical<Camera>::kParams)>> : std::true_type {};
+
+/// The camera a model is timed on: its Typical above, or else its first fixture sample.
+template <typename Camera>
+conica_test::Sample typical_camera() {
+  if constexpr (HasTypical<Camera>::value) {
+    using T = Typical<Camera>;
+    return {Camera::kName, std::vector<double>(T::kParams.begin(), T::kParams.end()), T::kWidth, T::kHeight, false};
+  } else {
+    return conica_test::samples_of(Camera::kName).front();
+  }
+}
+
 /// One model's camera and a batch of points and pixels, row-major.
 template <typename Camera>
 struct Fixture {
@@ -115,15 +133,15 @@ struct Fixture {
 /// at random depths on their rays that project validly: what a real image gives.
 template <typename Camera>
 std::shared_ptr<const Fixture<Camera>> make_fixture(int count) {
-  using T = Typical<Camera>;
+  const conica_test::Sample typical = typical_camera<Camera>();
   typename Camera::Params params;
-  for (int i = 0; i < Camera::kNumParams; ++i) params[i] = T::kParams[i];
+  for (int i = 0; i < Camera::kNumParams; ++i) params[i] = typical.params[i];
   std::string why;
   if (!Camera::params_valid(params, &why)) throw std::invalid_argument(std::string(Camera::kName) + ": " + why);
   auto f = std::make_shared<Fixture<Camera>>(Fixture<Camera>{Camera(params), {}, {}});
 
   std::mt19937_64 rng(kSeed);
-  std::uniform_real_distribution<double> u(-0.5, T::kWidth - 0.5), v(-0.5, T::kHeight - 0.5);
+  std::uniform_real_distribution<double> u(-0.5, typical.width - 0.5), v(-0.5, typical.height - 0.5);
   std::uniform_real_distribution<double> depth(0.5, 20.0);
   const int max_draws = 100 * count;
   for (int draw = 0; draw < max_draws && f->pixels.size() < 2 * size_t(count); ++draw) {

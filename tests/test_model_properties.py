@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -44,16 +45,17 @@ NOISE_SCALES = (0.55, 0.7, 1.3, 3.1)
 NOISE_SPREAD_FACTOR = 16
 ITERATIVE_TOL_PX = 1e-10  # the convergence target of iterative unprojection
 
-# Parameter order fixed by the conventions (common brief, docs/conventions.md).
-PARAM_ORDER = {
-    "eucm": "fu fv u0 v0 alpha beta",
-    "ucm": "fu fv u0 v0 xi",
-    "ucmd": "fu fv u0 v0 xi k1 k2 k3 k4 k5",
-    "ds": "fu fv u0 v0 xi alpha",
-    "kb4": "fu fv u0 v0 k1 k2 k3 k4",
-    "pinhole": "fu fv u0 v0 k1 k2 p1 p2 k3 k4 k5 k6",
-}
-MODELS_PAST_90 = ("eucm", "ucm", "ds", "kb4")
+
+def _conventions_parameter_table() -> dict:
+    """docs/conventions.md's parameter table: model -> its parameters in order
+    (the words before any parenthesis in the row)."""
+    text = (Path(__file__).resolve().parents[1] / "docs" / "conventions.md").read_text()
+    section = text.split("\n## Parameters\n", 1)[1].split("\n## ", 1)[0]
+    return {m: names.split() for m, names in re.findall(r"^\| `(\w+)` \| ([^|(]+)", section, re.M)}
+
+
+#: The models whose fits are not capped short of 90 deg: they see past it.
+MODELS_PAST_90 = [m for m, cls in conica.MODELS.items() if cls.max_fit_angle > math.pi / 2]
 
 
 def _past_90(directions: np.ndarray) -> int:
@@ -74,8 +76,9 @@ def test_models_that_see_behind_have_a_sample_that_does(model):
 
 
 def test_param_order_follows_the_conventions(model):
-    assert model in PARAM_ORDER, f"write the parameter order of {model!r} into PARAM_ORDER (docs/conventions.md)"
-    assert " ".join(conica.MODELS[model].param_names) == PARAM_ORDER[model]
+    table = _conventions_parameter_table()
+    assert model in table, f"docs/conventions.md's parameter table has no row for {model!r}"
+    assert list(conica.MODELS[model].param_names) == table[model]
     assert conica.MODELS[model].model == model
 
 

@@ -5,12 +5,6 @@ find_package(GTest REQUIRED)
 find_package(Ceres REQUIRED)
 include(GoogleTest)
 
-# tests/fixtures/models.json, the fixtures both test suites read
-# (cpp/tests/fixtures.hpp): read at run time, so editing it needs no rebuild.
-add_library(conica_test_fixtures INTERFACE)
-target_compile_definitions(conica_test_fixtures INTERFACE
-  CONICA_TEST_FIXTURES="${PROJECT_SOURCE_DIR}/tests/fixtures/models.json")
-
 # One executable, a few translation units (one per property) so that -j2
 # compiles them in parallel and each stays small.
 add_executable(conica_model_tests

@@ -1,12 +1,22 @@
 // conica/registry.hpp — the one list of camera models.
 //
-// How to add a model:
-//   1. Write models/NAME.hpp: a class template on the scalar with kNumParams,
-//      kName, kClassName, kParamNames, params_valid, valid, project and
-//      unproject (see models/eucm.hpp for the contract).
-//   2. Add one line `Entry<Model, id>` to `Models` below, with a new id.
-// The variant type, the Python bindings and the typed tests (C++ and Python)
-// are generated from this list. Ids are persisted: never reuse or renumber.
+// How to add a model (these places and no others; docs/models.md, "Adding a
+// model", says the same):
+//   1. Write models/NAME.hpp, a class template on the scalar (models/eucm.hpp
+//      is the contract): kName, kClassName, kNumParams, kParamNames,
+//      kLowerBounds / kUpperBounds; the per-model facts kNeutralShape,
+//      kDefaultFixed, kMaxFitAngle and seed_from_eucm; params_valid, one
+//      `valid` predicate, project and unproject with their Jacobians.
+//   2. Include it below and add one line `Entry<Model, id>` to `Models`, with
+//      a new id.
+//   3. Give the model its entry in tests/fixtures/models.json (samples,
+//      out-of-domain values, the solver's camera, golden values derived by
+//      hand with their derivation).
+//   4. Document it: docs/models.md (the table and a section),
+//      docs/conventions.md (the parameter table), README.md (the models table).
+// The variant type, the Python class and its attributes, the calibration's
+// start and default fixed parameters, and the typed tests (C++ and Python)
+// all follow from this list. Ids are persisted: never reuse or renumber.
 #pragma once
 
 #include <cstddef>
