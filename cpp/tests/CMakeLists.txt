@@ -15,7 +15,7 @@ add_executable(conica_model_tests
   edge_case_test.cpp
   golden_test.cpp
   float_test.cpp)
-target_link_libraries(conica_model_tests PRIVATE conica::conica GTest::gtest_main Ceres::ceres)
+target_link_libraries(conica_model_tests PRIVATE conica::conica conica_test_fixtures GTest::gtest_main Ceres::ceres)
 target_compile_options(conica_model_tests PRIVATE
   ${CONICA_WARNINGS})
 

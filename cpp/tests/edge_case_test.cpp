@@ -158,26 +158,67 @@ TEST(MakeCamera, RejectsUnknownNames) {
 
 // --- Model-specific parameter domains --------------------------------------
 
+/// The index of the parameter called `name`, or -1.
 template <typename Model>
-void expect_domain_error(const std::vector<double>& params, const char* name) {
-  typename Model::Params p;
-  for (int i = 0; i < Model::kNumParams; ++i) p[i] = params[i];
-  std::string why;
-  EXPECT_FALSE(Model::params_valid(p, &why)) << Model::kName << " accepted " << str(p);
-  EXPECT_TRUE(mentions(why, name)) << "'" << why << "' does not name " << name;
+int param_index(const std::string& name) {
+  for (int i = 0; i < Model::kNumParams; ++i) {
+    if (name == Model::kParamNames[i]) return i;
+  }
+  return -1;
 }
 
-TEST(ParamsValid, RejectsShapeParametersOutsideTheirDomain) {
-  expect_domain_error<conica::EUCM<double>>({300, 300, 320, 240, 1.2, 1.0}, "alpha");
-  expect_domain_error<conica::EUCM<double>>({300, 300, 320, 240, -0.1, 1.0}, "alpha");
-  expect_domain_error<conica::EUCM<double>>({300, 300, 320, 240, 0.6, 0.0}, "beta");
-  expect_domain_error<conica::EUCM<double>>({300, 300, 320, 240, 0.6, -1.0}, "beta");
-  expect_domain_error<conica::EUCM<double>>({-1, 300, 320, 240, 0.6, 1.0}, "fu");
-  expect_domain_error<conica::EUCM<double>>({300, 300, 320, 240, kNaN, 1.0}, "alpha");
-  expect_domain_error<conica::UCM<double>>({300, 300, 320, 240, -0.1}, "xi");
-  expect_domain_error<conica::UCMD<double>>({300, 300, 320, 240, -0.5, 0, 0, 0, 0, 0}, "xi");
-  expect_domain_error<conica::DoubleSphere<double>>({300, 300, 320, 240, -1.0, 0.5}, "xi");
-  expect_domain_error<conica::DoubleSphere<double>>({300, 300, 320, 240, 0.2, 1.2}, "alpha");
+// Each out-of-domain value of the fixture, set into the model's first sample.
+TYPED_TEST(EdgeCases, ParamsValidRejectsTheFixturesOutOfDomainValuesAndNamesThem) {
+  using Model = TypeParam;
+  const typename Model::Params good = params_of<Model>(SamplesOf<Model>::get().front());
+  const std::vector<OutOfDomain> cases = out_of_domain_of(Model::kName);
+  ASSERT_FALSE(cases.empty());
+  for (const OutOfDomain& c : cases) {
+    const int i = param_index<Model>(c.param);
+    ASSERT_GE(i, 0) << Model::kName << " has no parameter " << c.param;
+    typename Model::Params p = good;
+    p[i] = c.value;
+    std::string why;
+    EXPECT_FALSE(Model::params_valid(p, &why)) << Model::kName << " accepted " << c.param << " = " << c.value;
+    EXPECT_TRUE(mentions(why, c.param)) << "'" << why << "' does not name " << c.param;
+  }
+}
+
+// --- The per-model facts of the headers -------------------------------------
+
+TYPED_TEST(EdgeCases, NeutralShapeDefaultFixedAndMaxFitAngleAreInTheModelsTerms) {
+  using Model = TypeParam;
+  typename Model::Params p = params_of<Model>(SamplesOf<Model>::get().front());
+  for (int i = 0; i < Model::kNumParams - 4; ++i) p[4 + i] = Model::kNeutralShape[i];
+  std::string why;
+  EXPECT_TRUE(Model::params_valid(p, &why)) << "the neutral shape: " << why;
+  for (const char* name : Model::kDefaultFixed) EXPECT_GE(param_index<Model>(name), 0) << name;
+  EXPECT_GT(Model::kMaxFitAngle, 0.0);
+  EXPECT_LE(Model::kMaxFitAngle, kPi);
+}
+
+// A seed is in the model's domain, keeps EUCM's principal point and agrees
+// with the EUCM camera to first order on the optical axis, where every model
+// is m = (x, y) / z times its focal scale: the fit starts from the right
+// focal length.
+TYPED_TEST(EdgeCases, SeedFromEucmIsInTheDomainAndMatchesTheEucmCameraOnTheAxis) {
+  using Model = TypeParam;
+  using EUCMd = conica::EUCM<double>;
+  constexpr double kAxisJacobianTolerance = 1e-12;  // relative: a few roundings of the focal scale
+  const Vec3d axis = Vec3d::UnitZ();
+  for (const Sample& s : SamplesOf<EUCMd>::get()) {
+    const EUCMd eucm = make_model<EUCMd>(s);
+    const typename Model::Params seed = Model::seed_from_eucm(eucm.params());
+    std::string why;
+    ASSERT_TRUE(Model::params_valid(seed, &why)) << s.name << ": " << why;
+    Vec2d uv_eucm, uv_seed;
+    conica::Mat23<double> d_eucm, d_seed;
+    ASSERT_TRUE(eucm.project(axis, uv_eucm, &d_eucm));
+    ASSERT_TRUE(Model(seed).project(axis, uv_seed, &d_seed)) << s.name;
+    EXPECT_EQ(uv_seed, uv_eucm) << s.name;
+    EXPECT_LE((d_seed - d_eucm).norm(), kAxisJacobianTolerance * d_eucm.norm())
+        << s.name << ": " << str(Eigen::MatrixXd(d_seed)) << " vs " << str(Eigen::MatrixXd(d_eucm));
+  }
 }
 
 // --- EUCM and UCM ------------------------------------------------------------

@@ -12,10 +12,13 @@ from .calib.calibrate import calibrate
 from .camera_file import load, save
 from .errors import CameraFileError
 from .fov import FieldOfView, field_of_view, max_ray_angle
-from .models import EUCM, MODELS, UCM, UCMD, CameraModel, DoubleSphere, KannalaBrandt4, Pinhole, model_class  # noqa: F401  (generated)
+from .models import MODELS, CameraModel, model_class
 from .targets import Checkerboard
 
+# One class per model of the C++ registry (conica.EUCM, conica.KannalaBrandt4, ...).
+globals().update({cls.__name__: cls for cls in MODELS.values()})
+
 __all__ = [
-    "Checkerboard", "CameraFileError", "calibrate", "CameraModel", "DoubleSphere", "EUCM", "FieldOfView", "KannalaBrandt4", "MODELS",
-    "Pinhole", "UCM", "UCMD", "eucm", "field_of_view", "load", "max_ray_angle", "model_class", "save",
-]
+    "Checkerboard", "CameraFileError", "CameraModel", "FieldOfView", "MODELS", "calibrate", "eucm", "field_of_view",
+    "load", "max_ray_angle", "model_class", "save",
+] + [cls.__name__ for cls in MODELS.values()]

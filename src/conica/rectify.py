@@ -283,7 +283,8 @@ def rectify_image(image: np.ndarray, camera: CameraModel, view: View, interpolat
     else:
         map_x, map_y = maps
         if map_x.shape != (view.size[1], view.size[0]) or map_y.shape != map_x.shape:
-            raise ValueError(f"maps have shape {map_x.shape}, {map_y.shape}; the view needs {(view.size[1], view.size[0])}")
+            raise ValueError(f"maps have shape {map_x.shape}, {map_y.shape}; "
+                             f"the view needs {(view.size[1], view.size[0])}")
     flag = cv2.INTER_LINEAR if interpolation is None else interpolation
     return cv2.remap(image, map_x, map_y, flag, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
 

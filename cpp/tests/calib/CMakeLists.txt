@@ -12,7 +12,7 @@ add_executable(conica_calib_tests
   solve_errors_test.cpp
   robust_fit_test.cpp
   solve_rig_test.cpp)
-target_link_libraries(conica_calib_tests PRIVATE conica::calib GTest::gtest_main)
+target_link_libraries(conica_calib_tests PRIVATE conica::calib conica_test_fixtures GTest::gtest_main)
 target_compile_options(conica_calib_tests PRIVATE ${CONICA_WARNINGS})
 
 gtest_discover_tests(conica_calib_tests DISCOVERY_TIMEOUT 60)

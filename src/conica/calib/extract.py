@@ -184,7 +184,8 @@ def extract_corners(images: Sequence[Path], board: Checkerboard, *, jobs: Option
         if isinstance(res, str):
             skipped[name] = res
         elif res[1] != image_size:
-            skipped[name] = f"image size {res[1][0]}x{res[1][1]} differs from the others' {image_size[0]}x{image_size[1]}"
+            skipped[name] = (f"image size {res[1][0]}x{res[1][1]} differs from the others' "
+                             f"{image_size[0]}x{image_size[1]}")
         elif res[0] is None:
             no_board.append(name)
         else:
