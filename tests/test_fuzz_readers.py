@@ -27,7 +27,7 @@ from typing import Callable
 import numpy as np
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import conica
@@ -295,6 +295,7 @@ def test_dsc_mutations_and_boundary_values(text, line, field, token):
 @given(field=st.sampled_from(["format", "key", "detector", "board", "image_size", "corners_px", "method",
                               "orientation"]), value=values,
        corner=st.tuples(st.integers(0, 5), st.integers(0, 1), numbers))
+@example(field="format", value=None, corner=(0, 0, 10 ** 400))  # found by a 3000-example run: OverflowError
 def test_cache_entries_with_a_matching_digest(field, value, corner):
     # A digest over the content reaches the checks behind it: each must hold on its own.
     check("entry.json", cache_entry(entry_fields(**{field: value})))

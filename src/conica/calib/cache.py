@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import os
 from pathlib import Path
 from typing import Optional, Tuple
@@ -81,12 +80,13 @@ def _result(doc, key: str, board: Checkerboard) -> Result:
         return None, (size[0], size[1])
     if not (isinstance(method, str) and isinstance(orientation, str) and isinstance(corners, list)
             and len(corners) == board.num_points
-            and all(isinstance(c, list) and len(c) == 2 and all(type(x) in (int, float) and math.isfinite(x)
-                                                                 for x in c) for c in corners)):
-        raise ValueError(f"corners_px is not {board.num_points} pairs of finite numbers")
+            and all(isinstance(c, list) and len(c) == 2 and all(type(x) in (int, float) for x in c)
+                    for c in corners)):
+        raise ValueError(f"corners_px is not {board.num_points} pairs of numbers")
+    # Compared as Python numbers: exact for ints of any size, False for NaN.
+    if not all(-0.5 <= u <= size[0] - 0.5 and -0.5 <= v <= size[1] - 0.5 for u, v in corners):
+        raise ValueError(f"corners not all inside the {size[0]}x{size[1]} image")
     uv = np.array(corners, dtype=np.float64)
-    if not ((uv >= -0.5).all() and (uv[:, 0] <= size[0] - 0.5).all() and (uv[:, 1] <= size[1] - 0.5).all()):
-        raise ValueError(f"corners outside the {size[0]}x{size[1]} image")
     return Detection(uv, method, orientation), (size[0], size[1])
 
 
