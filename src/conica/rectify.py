@@ -45,7 +45,7 @@ import numpy as np
 
 from . import _core
 from .atomic import write_bytes_atomic
-from .errors import ImageReadError, InputError, OutputError
+from .errors import ImageReadError, InputError, OutputError, OutputExistsError
 from .limits import MAX_IMAGE_FILE_BYTES, MAX_VIEW_SIDE, available_memory
 from .reading import read_bytes
 from .models import CameraModel, MODELS
@@ -378,9 +378,9 @@ def undistort_files(camera: CameraModel, images: Sequence[Union[str, os.PathLike
     giving the source model and ``R_source_from_virtual``, so features found
     in the output images can be used with the source camera's poses.
 
-    Checks every output name before writing any: two inputs with one name,
-    or (without ``force``) an existing output, raise ValueError and nothing is
-    written. An input is never an output, even with ``force``: an output
+    Checks every output name before writing any: two inputs with one name
+    raise ValueError, and (without ``force``) an existing output raises
+    :class:`OutputExistsError`; nothing is written. An input is never an output, even with ``force``: an output
     that is one of ``images`` or ``camera_path`` (the file ``camera`` was
     read from), under any name or link, raises :class:`OutputError`.
     Unreadable images (and devices, FIFOs) and images of another size than
@@ -409,7 +409,7 @@ def undistort_files(camera: CameraModel, images: Sequence[Union[str, os.PathLike
         if existing:
             what = f"{existing[0]} and {len(existing) - 1} more outputs already exist" if len(existing) > 1 \
                 else f"{existing[0]} already exists"
-            raise ValueError(f"{what}; pass force=True (--force) to overwrite")
+            raise OutputExistsError(f"{what}; nothing was written (force=True overwrites)")
     if out.exists() and not out.is_dir():
         raise ValueError(f"{out} exists and is not a folder")
     maps = rectify_maps(camera, view)[:2]  # before the folder: a view too large leaves nothing behind

@@ -180,3 +180,17 @@ def test_the_help_names_every_file_written(capsys):
         main(["undistort", "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert "DIR/NAME.png" in text and "DIR/camera.yaml" in text
+
+
+def test_the_library_names_no_flag_and_the_command_does(setup, capsys):
+    from conica.errors import OutputExistsError
+    from conica.rectify import undistort_files
+
+    camera, camera_file, images, out = setup
+    out.mkdir()
+    (out / "a.png").write_bytes(b"keep me")
+    with pytest.raises(OutputExistsError) as e:
+        undistort_files(camera, [images[0]], PinholeView(size=(100, 80), fov_deg=80), out)
+    assert "a.png already exists" in str(e.value) and "--" not in str(e.value)
+    assert main(["undistort", str(camera_file), str(images[0]), "--out", str(out)]) == 2
+    assert "use --force to overwrite" in capsys.readouterr().err

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from ..camera_file import load
-from ..errors import InputError
+from ..errors import InputError, OutputExistsError
 from ..rectify import DEFAULT_FOV_DEG, VIRTUAL_CAMERA_FILE, make_view, undistort_files
 
 
@@ -29,6 +29,8 @@ def run(args: argparse.Namespace) -> int:
                                  camera_path=args.camera)
     except ValueError as e:
         raise InputError(str(e)) from None
+    except OutputExistsError as e:
+        raise OutputExistsError(f"{e}; use --force to overwrite") from None
     for path, reason in result.skipped:
         print(f"conica undistort: skipping {path}: {reason}", file=sys.stderr)
     if not result.written:
