@@ -14,6 +14,13 @@ accurate and SB's corners are used when it finds the board: on
 mei_parabolic_omni this cut the outliers from 64 to 3 of 480 corners, and it
 changes nothing on the sets with larger squares. The grid is then given the
 board's ids (:func:`conica.calib.orient.label_grid`).
+
+An image larger than ``DETECT_MAX_SIDE`` on a side is searched in a copy
+halved until it fits, and the corners found there are refined in the full
+image: on a 48 MP image blurred 8 px the classic detector failed at full
+resolution after 34 s and SB took 268 s and 9.4 GiB, where the copy takes
+0.45 s and 0.16 GiB and the refined corners are 3 times more accurate
+(docs/calibration.md, "Large images").
 """
 
 from __future__ import annotations
@@ -70,8 +77,9 @@ def _shortest_spacing(corners: np.ndarray, board: Checkerboard) -> float:
 
 
 def _refine(gray: np.ndarray, corners: np.ndarray, spacing: float, scale: float = 1.0) -> np.ndarray:
-    """cornerSubPix with the window of the module text, ``scale`` times
-    larger at most in an image ``scale`` times the one the board was found in."""
+    """cornerSubPix with a half-window of SUBPIX_WINDOW_FRACTION of the
+    corner spacing, clamped to [2, SUBPIX_MAX_HALF_WINDOW * scale] px: in an
+    image ``scale`` times the one the board was found in, the same window."""
     half = int(np.clip(SUBPIX_WINDOW_FRACTION * spacing, 2, SUBPIX_MAX_HALF_WINDOW * scale))
     start = np.ascontiguousarray(corners.reshape(-1, 1, 2), dtype=np.float32)
     return cv2.cornerSubPix(gray, start, (half, half), (-1, -1), SUBPIX_CRITERIA).reshape(-1, 2)
