@@ -259,7 +259,7 @@ def read_corner_files(paths: Sequence[PathLike], dsc: Optional[PathLike] = None)
     dsc_path = Path(dsc) if dsc is not None else find_dsc(paths[0])
     if dsc_path is None:
         raise CornerFileError(f"{paths[0]}: no single .dsc target file beside it or up to "
-                              f"{_DSC_SEARCH_LEVELS} folders above; name one with --dsc")
+                              f"{_DSC_SEARCH_LEVELS} folders above; name the target file (dsc)")
     board, id_of_point = read_dsc(dsc_path)
     frames: List[Frame] = []
     size0 = None
