@@ -15,7 +15,6 @@
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
-
 #include <array>
 #include <cstdint>
 #include <cstdio>
@@ -63,8 +62,7 @@ struct Typical<conica::EUCM<double>> {
 template <>
 struct Typical<conica::UCM<double>> {
   static constexpr double kXi = 0.6291 / (1 - 0.6291);
-  static constexpr std::array<double, 5> kParams = {191.148 * (1 + kXi), 191.132 * (1 + kXi), 254.959,
-                                                    256.882, kXi};
+  static constexpr std::array<double, 5> kParams = {191.148 * (1 + kXi), 191.132 * (1 + kXi), 254.959, 256.882, kXi};
   static constexpr int kWidth = 512, kHeight = 512;
 };
 
@@ -90,7 +88,7 @@ struct Typical<conica::DoubleSphere<double>> {
 // 1280x800 (../shared/data/README.md).
 template <>
 struct Typical<conica::KannalaBrandt4<double>> {
-  static constexpr std::array<double, 8> kParams = {558.478,    560.507,    620.459,    381.939,
+  static constexpr std::array<double, 8> kParams = {558.478,    560.507,    620.459,   381.939,
                                                     -0.0014613, -0.0032986, 0.0060576, -0.0037421};
   static constexpr int kWidth = 1280, kHeight = 800;
 };
@@ -99,9 +97,9 @@ struct Typical<conica::KannalaBrandt4<double>> {
 // terms (../shared/data/opencv_samples_stereo_pinhole/left_intrinsics.yml).
 template <>
 struct Typical<conica::Pinhole<double>> {
-  static constexpr std::array<double, 12> kParams = {
-      535.91573, 535.91573, 342.28315, 235.57083, -0.26637261, -0.038588899,
-      0.0017831947, -0.00028122100, 0.23839153, 0.0, 0.0, 0.0};
+  static constexpr std::array<double, 12> kParams = {535.91573,   535.91573,    342.28315,    235.57083,
+                                                     -0.26637261, -0.038588899, 0.0017831947, -0.00028122100,
+                                                     0.23839153,  0.0,          0.0,          0.0};
   static constexpr int kWidth = 640, kHeight = 480;
 };
 
@@ -155,8 +153,8 @@ std::shared_ptr<const Fixture<Camera>> make_fixture(int count) {
     f->pixels.insert(f->pixels.end(), uv.data(), uv.data() + 2);
   }
   if (f->pixels.size() < 2 * size_t(count)) {
-    throw std::runtime_error(std::string(Camera::kName) + ": fewer than " + std::to_string(count) +
-                             " of " + std::to_string(max_draws) + " random pixels map validly");
+    throw std::runtime_error(std::string(Camera::kName) + ": fewer than " + std::to_string(count) + " of " +
+                             std::to_string(max_draws) + " random pixels map validly");
   }
   return f;
 }
@@ -280,12 +278,12 @@ void bench_memory_floor(benchmark::State& state, const std::vector<double>& inpu
 /// large batch: the traffic of its project (3 doubles in, 2 and a bool out)
 /// and unproject (2 in, 3 and a bool out).
 void register_memory_floors(const std::shared_ptr<const Fixture<conica::EUCM<double>>>& large) {
-  benchmark::RegisterBenchmark("memory_floor/project",
-                               [large](benchmark::State& s) { bench_memory_floor<3, 2>(s, large->points); })
-      ->UseRealTime();
-  benchmark::RegisterBenchmark("memory_floor/unproject",
-                               [large](benchmark::State& s) { bench_memory_floor<2, 3>(s, large->pixels); })
-      ->UseRealTime();
+  benchmark::RegisterBenchmark("memory_floor/project", [large](benchmark::State& s) {
+    bench_memory_floor<3, 2>(s, large->points);
+  })->UseRealTime();
+  benchmark::RegisterBenchmark("memory_floor/unproject", [large](benchmark::State& s) {
+    bench_memory_floor<2, 3>(s, large->pixels);
+  })->UseRealTime();
 }
 
 /// Registers OPERATION/MODEL for the three operations of one model, and
@@ -296,21 +294,18 @@ void register_model() {
   const auto f = make_fixture<Camera>(kBatchSize);
   const auto large = make_fixture<Camera>(kLargeBatchSize);
   const std::string name = Camera::kName;
-  benchmark::RegisterBenchmark(("project/" + name).c_str(),
-                               [f](benchmark::State& s) { bench_project(s, *f); });
+  benchmark::RegisterBenchmark(("project/" + name).c_str(), [f](benchmark::State& s) { bench_project(s, *f); });
   benchmark::RegisterBenchmark(("project_jacobians/" + name).c_str(),
                                [f](benchmark::State& s) { bench_project_jacobians(s, *f); });
-  benchmark::RegisterBenchmark(("unproject/" + name).c_str(),
-                               [f](benchmark::State& s) { bench_unproject(s, *f); });
-  benchmark::RegisterBenchmark(("large_project/" + name).c_str(),
-                               [large](benchmark::State& s) { bench_large_project(s, *large); })
-      ->UseRealTime();
-  benchmark::RegisterBenchmark(("large_unproject/" + name).c_str(),
-                               [large](benchmark::State& s) { bench_large_unproject(s, *large); })
-      ->UseRealTime();
+  benchmark::RegisterBenchmark(("unproject/" + name).c_str(), [f](benchmark::State& s) { bench_unproject(s, *f); });
+  benchmark::RegisterBenchmark(("large_project/" + name).c_str(), [large](benchmark::State& s) {
+    bench_large_project(s, *large);
+  })->UseRealTime();
+  benchmark::RegisterBenchmark(("large_unproject/" + name).c_str(), [large](benchmark::State& s) {
+    bench_large_unproject(s, *large);
+  })->UseRealTime();
   if constexpr (std::is_same_v<Camera, conica::EUCM<double>>) register_memory_floors(large);
 }
-
 
 const char* compiler() {
 #if defined(__clang__)
@@ -326,9 +321,7 @@ const char* compiler() {
 
 int main(int argc, char** argv) {
   try {
-    conica::Models::for_each([](auto entry) {
-      register_model<typename decltype(entry)::template Model<double>>();
-    });
+    conica::Models::for_each([](auto entry) { register_model<typename decltype(entry)::template Model<double>>(); });
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_models: %s\n", e.what());
     return 1;

@@ -3,13 +3,12 @@
 // model objects of this module (the same boundary as rectify_maps), poses as
 // (..., 7) rows qw qx qy qz tx ty tz (conica/transforms.hpp). The solve runs
 // without the GIL.
+#include <glog/logging.h>
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
-
-#include <glog/logging.h>
 
 #include <cmath>
 #include <cstdint>
@@ -71,7 +70,8 @@ calib::Problem make_problem(const nb::list& cameras, const std::vector<std::vect
   }
   if (uv.shape(0) != M) throw nb::value_error("uv must have one row per observation key");
   calib::Problem p;
-  for (size_t c = 0; c < C; ++c) p.cameras.push_back({any_camera(cameras[c]), fixed[c], pose_row(T_cam_rig.data() + 7 * c)});
+  for (size_t c = 0; c < C; ++c)
+    p.cameras.push_back({any_camera(cameras[c]), fixed[c], pose_row(T_cam_rig.data() + 7 * c)});
   for (const auto& t : targets) {
     calib::Target target;
     for (size_t i = 0; i < t.shape(0); ++i) target.points.emplace_back(t(i, 0), t(i, 1), t(i, 2));
@@ -138,12 +138,12 @@ nb::dict to_dict(const calib::Solution& s) {
   return d;
 }
 
-#define CONICA_PROBLEM_ARGS                                                                                 \
+#define CONICA_PROBLEM_ARGS                                                                              \
   nb::arg("cameras"), nb::arg("fixed"), nb::arg("T_cam_rig"), nb::arg("targets"), nb::arg("num_frames"), \
       nb::arg("keys"), nb::arg("uv"), nb::arg("T_rig_target")
-#define CONICA_SOLVE_ARGS                                                                          \
+#define CONICA_SOLVE_ARGS                                                                     \
   nb::arg("loss") = "huber", nb::arg("loss_scale_px") = 1.0, nb::arg("max_iterations") = 100, \
-      nb::arg("compute_covariance") = true, nb::arg("threads") = 1
+  nb::arg("compute_covariance") = true, nb::arg("threads") = 1
 
 }  // namespace
 

@@ -54,7 +54,8 @@ std::size_t eucm_project_avx512(const conica::EUCM<double>& camera, const double
   const __m512i x01 = _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0), x2 = _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 10, 13);
   const __m512i y01 = _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0), y2 = _mm512_setr_epi64(0, 1, 2, 3, 4, 8, 11, 14);
   const __m512i z01 = _mm512_setr_epi64(2, 5, 8, 11, 14, 0, 0, 0), z2 = _mm512_setr_epi64(0, 1, 2, 3, 4, 9, 12, 15);
-  const __m512i uv_lo = _mm512_setr_epi64(0, 8, 1, 9, 2, 10, 3, 11), uv_hi = _mm512_setr_epi64(4, 12, 5, 13, 6, 14, 7, 15);
+  const __m512i uv_lo = _mm512_setr_epi64(0, 8, 1, 9, 2, 10, 3, 11),
+                uv_hi = _mm512_setr_epi64(4, 12, 5, 13, 6, 14, 7, 15);
   std::size_t i = 0;
   for (; i + kLanes <= n; i += kLanes) {
     const double* row = X + 3 * i;
@@ -64,7 +65,7 @@ std::size_t eucm_project_avx512(const conica::EUCM<double>& camera, const double
     const __m512d z = _mm512_permutex2var_pd(_mm512_permutex2var_pd(r0, z01, r1), z2, r2);
     const __m512d rho = _mm512_sqrt_pd(_mm512_add_pd(
         _mm512_mul_pd(b, _mm512_add_pd(_mm512_mul_pd(x, x), _mm512_mul_pd(y, y))), _mm512_mul_pd(z, z)));  // eq. 11
-    const __m512d eta = _mm512_add_pd(_mm512_mul_pd(a, rho), _mm512_mul_pd(g, z));                        // eq. 20
+    const __m512d eta = _mm512_add_pd(_mm512_mul_pd(a, rho), _mm512_mul_pd(g, z));                         // eq. 20
     const __mmask8 ok = _mm512_cmp_pd_mask(eta, zero, _CMP_GT_OQ) & _mm512_cmp_pd_mask(eta, inf, _CMP_LT_OQ) &
                         _mm512_cmp_pd_mask(_mm512_mul_pd(z, c_z), _mm512_mul_pd(c_eta, eta), _CMP_GE_OQ);
     const __m512d u = _mm512_mask_blend_pd(ok, nan, _mm512_add_pd(_mm512_mul_pd(fu, _mm512_div_pd(x, eta)), u0));
@@ -76,8 +77,8 @@ std::size_t eucm_project_avx512(const conica::EUCM<double>& camera, const double
   return i;
 }
 
-std::size_t eucm_unproject_avx512(const conica::EUCM<double>& camera, const double* uv, std::size_t n,
-                                  double* rays, bool* valid) {
+std::size_t eucm_unproject_avx512(const conica::EUCM<double>& camera, const double* uv, std::size_t n, double* rays,
+                                  bool* valid) {
   if (!cpu_has_avx512()) return 0;
   const auto& p = camera.params();
   const double alpha = p[4], beta = p[5];
@@ -89,7 +90,8 @@ std::size_t eucm_unproject_avx512(const conica::EUCM<double>& camera, const doub
                 inv_fv = splat(1 / p[1]);
   const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
   // (x, y, z) of eight rays into 24 consecutive doubles: x and y paired first, then z put between.
-  const __m512i xy_lo = _mm512_setr_epi64(0, 8, 1, 9, 2, 10, 3, 11), xy_hi = _mm512_setr_epi64(4, 12, 5, 13, 6, 14, 7, 15);
+  const __m512i xy_lo = _mm512_setr_epi64(0, 8, 1, 9, 2, 10, 3, 11),
+                xy_hi = _mm512_setr_epi64(4, 12, 5, 13, 6, 14, 7, 15);
   const __m512i out0 = _mm512_setr_epi64(0, 1, 8, 2, 3, 9, 4, 5);
   const __m512i mid = _mm512_setr_epi64(0, 6, 7, 0, 8, 9, 0, 10), out1 = _mm512_setr_epi64(10, 1, 2, 11, 4, 5, 12, 7);
   const __m512i out2 = _mm512_setr_epi64(3, 13, 4, 5, 14, 6, 7, 15);
@@ -102,7 +104,7 @@ std::size_t eucm_unproject_avx512(const conica::EUCM<double>& camera, const doub
     const __m512d disc = _mm512_sub_pd(one, _mm512_mul_pd(disc_k, r2));  // eq. 38
     const __mmask8 ok = _mm512_cmp_pd_mask(disc, zero, _CMP_GE_OQ) & _mm512_cmp_pd_mask(r2, inf, _CMP_LT_OQ);
     const __m512d root = _mm512_sqrt_pd(_mm512_max_pd(disc, zero));
-    const __m512d num = _mm512_sub_pd(one, _mm512_mul_pd(num_k, r2));                           // eq. 37
+    const __m512d num = _mm512_sub_pd(one, _mm512_mul_pd(num_k, r2));  // eq. 37
     const __m512d den = _mm512_sub_pd(_mm512_add_pd(_mm512_mul_pd(a, root), one), a);
     // The ray through (den mx, den my, num), or (mx, my, 0) where den = 0 (alpha = 1 on the eq. 39 boundary).
     const __mmask8 lifted = _mm512_cmp_pd_mask(den, zero, _CMP_GT_OQ);
@@ -130,12 +132,8 @@ std::size_t eucm_unproject_avx512(const conica::EUCM<double>& camera, const doub
 
 #else  // this build has no AVX-512 kernels
 
-std::size_t eucm_project_avx512(const conica::EUCM<double>&, const double*, std::size_t, double*, bool*) {
-  return 0;
-}
-std::size_t eucm_unproject_avx512(const conica::EUCM<double>&, const double*, std::size_t, double*, bool*) {
-  return 0;
-}
+std::size_t eucm_project_avx512(const conica::EUCM<double>&, const double*, std::size_t, double*, bool*) { return 0; }
+std::size_t eucm_unproject_avx512(const conica::EUCM<double>&, const double*, std::size_t, double*, bool*) { return 0; }
 
 #endif
 

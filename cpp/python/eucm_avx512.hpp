@@ -19,7 +19,7 @@ std::size_t eucm_project_avx512(const conica::EUCM<double>& camera, const double
 
 /// rays (x 3) and valid of the leading rows of the pixels uv (n x 2), as
 /// EUCM::unproject; returns how many, as eucm_project_avx512.
-std::size_t eucm_unproject_avx512(const conica::EUCM<double>& camera, const double* uv, std::size_t n,
-                                  double* rays, bool* valid);
+std::size_t eucm_unproject_avx512(const conica::EUCM<double>& camera, const double* uv, std::size_t n, double* rays,
+                                  bool* valid);
 
 }  // namespace conica_python

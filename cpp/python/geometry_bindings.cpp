@@ -13,17 +13,17 @@
 #include "conica/geometry/rectify.hpp"
 
 namespace nb = nanobind;
-using conica_python::OutMask;
-using conica_python::Out2;
-using conica_python::Out3;
-using conica_python::Pixels;
-using conica_python::Points3;
-using conica_python::require_rows;
 using conica::Vec2;
 using conica::Vec3;
 using conica::geometry::ImageSize;
 using conica::geometry::Mat33;
 using conica::geometry::ViewIntrinsics;
+using conica_python::Out2;
+using conica_python::Out3;
+using conica_python::OutMask;
+using conica_python::Pixels;
+using conica_python::Points3;
+using conica_python::require_rows;
 
 namespace {
 
@@ -50,9 +50,9 @@ template <typename Camera>
 void bind_rectify_maps(nb::module_& m) {
   m.def(
       "rectify_maps",
-      [](const Camera& camera, int source_width, int source_height, const std::string& view_name, double fx,
-         double fy, double cx, double cy, int width, int height, Rotation R_source_from_virtual, Map map_x,
-         Map map_y, Mask mask, int num_threads) {
+      [](const Camera& camera, int source_width, int source_height, const std::string& view_name, double fx, double fy,
+         double cx, double cy, int width, int height, Rotation R_source_from_virtual, Map map_x, Map map_y, Mask mask,
+         int num_threads) {
         const ViewIntrinsics k = intrinsics(fx, fy, cx, cy, width, height);
         if (source_width <= 0 || source_height <= 0) throw nb::value_error("source size must be > 0");
         const size_t h = static_cast<size_t>(height), w = static_cast<size_t>(width);
@@ -70,16 +70,13 @@ void bind_rectify_maps(nb::module_& m) {
       },
       nb::arg("camera"), nb::arg("source_width"), nb::arg("source_height"), nb::arg("view"), nb::arg("fx"),
       nb::arg("fy"), nb::arg("cx"), nb::arg("cy"), nb::arg("width"), nb::arg("height"),
-      nb::arg("R_source_from_virtual"), nb::arg("map_x"), nb::arg("map_y"), nb::arg("mask"),
-      nb::arg("num_threads"));
+      nb::arg("R_source_from_virtual"), nb::arg("map_x"), nb::arg("map_y"), nb::arg("mask"), nb::arg("num_threads"));
 }
 
 }  // namespace
 
 void bind_geometry(nb::module_& m) {
-  conica::Models::for_each([&](auto entry) {
-    bind_rectify_maps<typename decltype(entry)::template Model<double>>(m);
-  });
+  conica::Models::for_each([&](auto entry) { bind_rectify_maps<typename decltype(entry)::template Model<double>>(m); });
 
   m.def(
       "rotation_source_from_virtual",
@@ -90,8 +87,8 @@ void bind_geometry(nb::module_& m) {
 
   m.def(
       "view_rays",
-      [](const std::string& view_name, double fx, double fy, double cx, double cy, int width, int height,
-         Pixels uv, Out3 rays, OutMask valid) {
+      [](const std::string& view_name, double fx, double fy, double cx, double cy, int width, int height, Pixels uv,
+         Out3 rays, OutMask valid) {
         const size_t n = uv.shape(0);
         require_rows("rays", rays.shape(0), n);
         require_rows("valid", valid.shape(0), n);
@@ -106,13 +103,13 @@ void bind_geometry(nb::module_& m) {
           }
         });
       },
-      nb::arg("view"), nb::arg("fx"), nb::arg("fy"), nb::arg("cx"), nb::arg("cy"), nb::arg("width"),
-      nb::arg("height"), nb::arg("uv"), nb::arg("rays"), nb::arg("valid"));
+      nb::arg("view"), nb::arg("fx"), nb::arg("fy"), nb::arg("cx"), nb::arg("cy"), nb::arg("width"), nb::arg("height"),
+      nb::arg("uv"), nb::arg("rays"), nb::arg("valid"));
 
   m.def(
       "view_project",
-      [](const std::string& view_name, double fx, double fy, double cx, double cy, int width, int height,
-         Points3 rays, Out2 uv, OutMask valid) {
+      [](const std::string& view_name, double fx, double fy, double cx, double cy, int width, int height, Points3 rays,
+         Out2 uv, OutMask valid) {
         const size_t n = rays.shape(0);
         require_rows("uv", uv.shape(0), n);
         require_rows("valid", valid.shape(0), n);
@@ -127,6 +124,6 @@ void bind_geometry(nb::module_& m) {
           }
         });
       },
-      nb::arg("view"), nb::arg("fx"), nb::arg("fy"), nb::arg("cx"), nb::arg("cy"), nb::arg("width"),
-      nb::arg("height"), nb::arg("rays"), nb::arg("uv"), nb::arg("valid"));
+      nb::arg("view"), nb::arg("fx"), nb::arg("fy"), nb::arg("cx"), nb::arg("cy"), nb::arg("width"), nb::arg("height"),
+      nb::arg("rays"), nb::arg("uv"), nb::arg("valid"));
 }

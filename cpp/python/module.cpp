@@ -18,18 +18,18 @@
 #include "conica/conica.hpp"
 
 namespace nb = nanobind;
-using conica_python::OutMask;
-using conica_python::parallel_rows;
-using conica_python::Out2;
-using conica_python::Out3;
-using conica_python::Pixels;
-using conica_python::Points3;
-using conica_python::require_rows;
 using conica::Mat23;
 using conica::Mat2N;
 using conica::Mat32;
 using conica::Vec2;
 using conica::Vec3;
+using conica_python::Out2;
+using conica_python::Out3;
+using conica_python::OutMask;
+using conica_python::parallel_rows;
+using conica_python::Pixels;
+using conica_python::Points3;
+using conica_python::require_rows;
 
 namespace {
 
@@ -69,22 +69,25 @@ void bind_model(nb::module_& m, int id) {
   cls.attr("name") = Camera::kName;
   cls.attr("id") = id;
   cls.attr("param_names") = nb::tuple(nb::cast(names));
-  cls.attr("lower_bounds") = nb::tuple(nb::cast(std::vector<double>(Camera::kLowerBounds.begin(), Camera::kLowerBounds.end())));
-  cls.attr("upper_bounds") = nb::tuple(nb::cast(std::vector<double>(Camera::kUpperBounds.begin(), Camera::kUpperBounds.end())));
+  cls.attr("lower_bounds") =
+      nb::tuple(nb::cast(std::vector<double>(Camera::kLowerBounds.begin(), Camera::kLowerBounds.end())));
+  cls.attr("upper_bounds") =
+      nb::tuple(nb::cast(std::vector<double>(Camera::kUpperBounds.begin(), Camera::kUpperBounds.end())));
   cls.attr("neutral_shape") =
       nb::tuple(nb::cast(std::vector<double>(Camera::kNeutralShape.begin(), Camera::kNeutralShape.end())));
   cls.attr("default_fixed") =
       nb::tuple(nb::cast(std::vector<std::string>(Camera::kDefaultFixed.begin(), Camera::kDefaultFixed.end())));
   cls.attr("max_fit_angle") = Camera::kMaxFitAngle;
 
-  cls.def("__init__",
-          [](Camera* self, const ParamVector& p) {
-            const auto params = to_params<Camera>(p);
-            std::string why;
-            if (!Camera::params_valid(params, &why)) throw nb::value_error(why.c_str());
-            new (self) Camera(params);
-          },
-          nb::arg("params"));
+  cls.def(
+      "__init__",
+      [](Camera* self, const ParamVector& p) {
+        const auto params = to_params<Camera>(p);
+        std::string why;
+        if (!Camera::params_valid(params, &why)) throw nb::value_error(why.c_str());
+        new (self) Camera(params);
+      },
+      nb::arg("params"));
 
   cls.def_static(
       "check_params",
@@ -130,7 +133,8 @@ void bind_model(nb::module_& m, int id) {
         require_rows("valid", valid.shape(0), n);
         require_rows("d_uv_d_X", d_uv_d_X.shape(0), n);
         require_rows("d_uv_d_params", d_uv_d_params.shape(0), n);
-        if (d_uv_d_params.shape(2) != static_cast<size_t>(N)) throw nb::value_error("d_uv_d_params has the wrong width");
+        if (d_uv_d_params.shape(2) != static_cast<size_t>(N))
+          throw nb::value_error("d_uv_d_params has the wrong width");
         const double* xp = X.data();
         double *up = uv.data(), *jx = d_uv_d_X.data(), *jp = d_uv_d_params.data();
         bool* vp = valid.data();
@@ -207,8 +211,9 @@ NB_MODULE(_core, m) {
   });
   m.attr("models") = registry;
 
-  m.def("eucm_conic_type", [](double alpha) { return std::string(conica::to_string(conica::eucm_conic_type(alpha))); },
-        nb::arg("alpha"));
+  m.def(
+      "eucm_conic_type", [](double alpha) { return std::string(conica::to_string(conica::eucm_conic_type(alpha))); },
+      nb::arg("alpha"));
   m.def("eucm_max_ray_angle", &conica::eucm_max_ray_angle, nb::arg("alpha"), nb::arg("beta"));
   m.def("eucm_max_unproject_radius", &conica::eucm_max_unproject_radius, nb::arg("alpha"), nb::arg("beta"));
   m.def(
@@ -220,12 +225,13 @@ NB_MODULE(_core, m) {
         }
       },
       nb::arg("alpha"), nb::arg("beta"), nb::arg("theta"), nb::arg("rz"));
-  m.def("eucm_from_ucm",
-        [](const ParamVector& p) {
-          const auto e = conica::eucm_from_ucm(to_params<conica::UCM<double>>(p));
-          return std::vector<double>(e.data(), e.data() + e.size());
-        },
-        nb::arg("ucm_params"));
+  m.def(
+      "eucm_from_ucm",
+      [](const ParamVector& p) {
+        const auto e = conica::eucm_from_ucm(to_params<conica::UCM<double>>(p));
+        return std::vector<double>(e.data(), e.data() + e.size());
+      },
+      nb::arg("ucm_params"));
   bind_calibration(m);
   bind_geometry(m);
 }

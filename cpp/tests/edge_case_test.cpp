@@ -60,7 +60,7 @@ TYPED_TEST(EdgeCases, TheOriginIsInvalid) {
 TYPED_TEST(EdgeCases, NonFiniteInputsAreInvalidOrMapToFiniteResults) {
   using Model = TypeParam;
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
-  const std::vector<Vec3d> points = {{nan, nan, nan}, {nan, 0, 1}, {0, nan, 1}, {0, 0, nan}, {inf, 0, 1},
+  const std::vector<Vec3d> points = {{nan, nan, nan}, {nan, 0, 1},  {0, nan, 1},     {0, 0, nan},  {inf, 0, 1},
                                      {0, inf, 1},     {-inf, 0, 1}, {inf, inf, inf}, {1, 1, -inf}, {0, 0, inf}};
   const std::vector<Vec2d> pixels = {{nan, nan}, {nan, 1}, {1, nan}, {inf, 0}, {0, inf}, {-inf, -inf}, {1e300, 1e300}};
   for (const Sample& s : SamplesOf<Model>::get()) {

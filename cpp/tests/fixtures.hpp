@@ -199,13 +199,26 @@ class Parser {
       if (pos_ >= text_.size()) break;
       c = text_[pos_++];
       switch (c) {
-        case 'n': out += '\n'; break;
-        case 't': out += '\t'; break;
-        case 'r': out += '\r'; break;
-        case 'b': out += '\b'; break;
-        case 'f': out += '\f'; break;
-        case 'u': out += utf8(hex4()); break;
-        default: out += c;  // \" \\ and \/
+        case 'n':
+          out += '\n';
+          break;
+        case 't':
+          out += '\t';
+          break;
+        case 'r':
+          out += '\r';
+          break;
+        case 'b':
+          out += '\b';
+          break;
+        case 'f':
+          out += '\f';
+          break;
+        case 'u':
+          out += utf8(hex4());
+          break;
+        default:
+          out += c;  // \" \\ and \/
       }
     }
     if (pos_ >= text_.size()) fail("unterminated string");

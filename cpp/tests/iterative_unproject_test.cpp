@@ -88,8 +88,7 @@ TEST(SolveIncreasing, TargetBeyondTheBracketIsReportedAsFailure) {
 
 // --- Every iterative model, along meridians up to the validity boundary ---
 
-using IterativeModels =
-    ::testing::Types<conica::UCMD<double>, conica::Pinhole<double>, conica::KannalaBrandt4<double>>;
+using IterativeModels = ::testing::Types<conica::UCMD<double>, conica::Pinhole<double>, conica::KannalaBrandt4<double>>;
 
 template <typename Model>
 class IterativeUnprojection : public ::testing::Test {};
@@ -136,8 +135,8 @@ TYPED_TEST(IterativeUnprojection, RoundTripsAlongEveryMeridianUpToTheBoundary) {
         // to 1e-16 rad moves its pixel by more than the solver's tolerance.)
         const double angle_error = angle_between(ray, d), angle_allowed = angle_tolerance(cam, d, uv);
         if (!(angle_error <= angle_allowed) || !cam.project(ray, back)) {
-          failures.add("theta=", theta, " phi=", phi, " uv=", str(uv), " ray=", str(ray), " angle error ",
-                       angle_error, " rad (allowed ", angle_allowed, "), reprojects to ", str(back));
+          failures.add("theta=", theta, " phi=", phi, " uv=", str(uv), " ray=", str(ray), " angle error ", angle_error,
+                       " rad (allowed ", angle_allowed, "), reprojects to ", str(back));
         }
       }
     }

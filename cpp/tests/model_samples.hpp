@@ -5,7 +5,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <string>
 #include <vector>
 
@@ -48,8 +47,8 @@ struct OutOfDomain {
 /// The values every model rejects, then those of `model`.
 inline std::vector<OutOfDomain> out_of_domain_of(const std::string& model) {
   std::vector<OutOfDomain> out;
-  for (const fixtures::Json* list : {&fixtures::document()["common_out_of_domain"],
-                                     &fixtures::model(model)["out_of_domain"]}) {
+  for (const fixtures::Json* list :
+       {&fixtures::document()["common_out_of_domain"], &fixtures::model(model)["out_of_domain"]}) {
     for (std::size_t i = 0; i < list->size(); ++i) {
       out.push_back({(*list)[i]["param"].string(), (*list)[i]["value"].number()});
     }
@@ -72,8 +71,8 @@ inline std::vector<GoldenPoint> golden_of(const std::string& model) {
     const fixtures::Json& g = list[i];
     const std::vector<double> X = g["X"].numbers(), uv = g["uv"].numbers();
     if (X.size() != 3 || uv.size() != 2) throw std::runtime_error(g.where + ": X needs 3 values and uv 2");
-    out.push_back({g["name"].string(), g["params"].numbers(), Eigen::Vector3d(X[0], X[1], X[2]),
-                   Eigen::Vector2d(uv[0], uv[1])});
+    out.push_back(
+        {g["name"].string(), g["params"].numbers(), Eigen::Vector3d(X[0], X[1], X[2]), Eigen::Vector2d(uv[0], uv[1])});
   }
   return out;
 }

@@ -17,8 +17,8 @@
 #include <vector>
 
 #include "conica/conica.hpp"
-#include "typed_models.hpp"
 #include "model_samples.hpp"
+#include "typed_models.hpp"
 
 namespace conica_test {
 

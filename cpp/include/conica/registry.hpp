@@ -59,12 +59,12 @@ struct ModelList {
   }
 };
 
-using Models = ModelList<            //
-    Entry<EUCM, 1>,                  //
-    Entry<UCM, 2>,                   //
-    Entry<UCMD, 3>,                  //
-    Entry<DoubleSphere, 4>,          //
-    Entry<KannalaBrandt4, 5>,        //
+using Models = ModelList<      //
+    Entry<EUCM, 1>,            //
+    Entry<UCM, 2>,             //
+    Entry<UCMD, 3>,            //
+    Entry<DoubleSphere, 4>,    //
+    Entry<KannalaBrandt4, 5>,  //
     Entry<Pinhole, 6>>;
 
 /// The same model on another scalar: WithScalar<EUCM<double>, ceres::Jet<...>>

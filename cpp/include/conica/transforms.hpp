@@ -78,9 +78,8 @@ Vec3<S> transform_point(const S* T_a_b, const Vec3<S>& X_b,
         X_b[2], S(0), -X_b[0],       //
         -X_b[1], X_b[0], S(0);
     d_Xa_d_pose->col(0) = S(2) * v_x_X;
-    d_Xa_d_pose->template middleCols<3>(1) =
-        S(2) * (-w * X_hat + v.dot(X_b) * Eigen::Matrix<S, 3, 3>::Identity() + v * X_b.transpose() -
-                S(2) * X_b * v.transpose());
+    d_Xa_d_pose->template middleCols<3>(1) = S(2) * (-w * X_hat + v.dot(X_b) * Eigen::Matrix<S, 3, 3>::Identity() +
+                                                     v * X_b.transpose() - S(2) * X_b * v.transpose());
     d_Xa_d_pose->template rightCols<3>().setIdentity();
   }
   return X_a;

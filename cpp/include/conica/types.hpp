@@ -6,7 +6,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cmath>
 #include <limits>
 #include <type_traits>
@@ -18,13 +17,20 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
 /// pi to double precision.
 inline constexpr double kPi = 3.14159265358979323846;
 
-template <typename S> using Vec2 = Eigen::Matrix<S, 2, 1>;
-template <typename S> using Vec3 = Eigen::Matrix<S, 3, 1>;
-template <typename S> using Mat22 = Eigen::Matrix<S, 2, 2, Eigen::RowMajor>;
-template <typename S> using Mat23 = Eigen::Matrix<S, 2, 3, Eigen::RowMajor>;
-template <typename S> using Mat32 = Eigen::Matrix<S, 3, 2, Eigen::RowMajor>;
-template <typename S, int N> using Mat2N = Eigen::Matrix<S, 2, N, Eigen::RowMajor>;
-template <typename S, int N> using VecN = Eigen::Matrix<S, N, 1>;
+template <typename S>
+using Vec2 = Eigen::Matrix<S, 2, 1>;
+template <typename S>
+using Vec3 = Eigen::Matrix<S, 3, 1>;
+template <typename S>
+using Mat22 = Eigen::Matrix<S, 2, 2, Eigen::RowMajor>;
+template <typename S>
+using Mat23 = Eigen::Matrix<S, 2, 3, Eigen::RowMajor>;
+template <typename S>
+using Mat32 = Eigen::Matrix<S, 3, 2, Eigen::RowMajor>;
+template <typename S, int N>
+using Mat2N = Eigen::Matrix<S, 2, N, Eigen::RowMajor>;
+template <typename S, int N>
+using VecN = Eigen::Matrix<S, N, 1>;
 
 namespace detail {
 

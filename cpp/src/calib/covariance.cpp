@@ -26,8 +26,9 @@ std::vector<Covariance> intrinsics_covariance(ceres::Problem& problem, const std
   for (std::size_t c = 0; c < blocks.size(); ++c) {
     if (out[c].matrix) continue;
     if (!computed) {
-      out[c].message = "the Jacobian is rank deficient: some free intrinsics are not observable from these views "
-                       "(fix them or add views)";
+      out[c].message =
+          "the Jacobian is rank deficient: some free intrinsics are not observable from these views "
+          "(fix them or add views)";
       continue;
     }
     const int n = blocks[c].size;

@@ -42,7 +42,8 @@ std::vector<double> thresholds(const Problem& problem, const std::vector<Eigen::
     c.push_back(std::abs(residuals[k][1]));
   }
   std::vector<double> out;
-  for (auto& c : components) out.push_back(std::max(options.outlier_sigmas * kMadToSigma * median(c), options.min_outlier_px));
+  for (auto& c : components)
+    out.push_back(std::max(options.outlier_sigmas * kMadToSigma * median(c), options.min_outlier_px));
   return out;
 }
 
@@ -50,7 +51,8 @@ void require_views(const std::vector<bool>& use_view, int posed, const RobustOpt
   const int n = static_cast<int>(std::count(use_view.begin(), use_view.end(), true));
   if (n < options.min_views) {
     throw CalibrationFailure("only " + std::to_string(n) + " of " + std::to_string(posed) +
-                             " views could be fitted; a calibration needs at least " + std::to_string(options.min_views));
+                             " views could be fitted; a calibration needs at least " +
+                             std::to_string(options.min_views));
   }
 }
 
@@ -137,8 +139,8 @@ RobustFit robust_fit(const Problem& problem, const RobustOptions& options, const
         now[i] = std::isfinite(n) && n <= fit.threshold_px[problem.observations[k].camera];
         kept += now[i];
       }
-      const double needed = std::max<double>(options.min_view_points,
-                                             options.min_view_inlier_fraction * static_cast<double>(now.size()));
+      const double needed =
+          std::max<double>(options.min_view_points, options.min_view_inlier_fraction * static_cast<double>(now.size()));
       if (kept < needed) {
         use_view[v] = false;
         state.T_rig_target[v].reset();

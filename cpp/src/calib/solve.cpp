@@ -54,8 +54,9 @@ void check_initial_projections(const Problem& problem, const std::vector<bool>& 
     const Observation& o = problem.observations[first];
     throw std::invalid_argument(std::to_string(invalid) +
                                 " observations do not project validly from the initial intrinsics and poses (the "
-                                "first: camera " + std::to_string(o.camera) + ", frame " + std::to_string(o.frame) +
-                                ", target " + std::to_string(o.target) + ", point " + std::to_string(o.point) + ")");
+                                "first: camera " +
+                                std::to_string(o.camera) + ", frame " + std::to_string(o.frame) + ", target " +
+                                std::to_string(o.target) + ", point " + std::to_string(o.point) + ")");
   }
 }
 
@@ -137,8 +138,10 @@ Solution solve(const Problem& problem, const SolveOptions& options, const std::v
             ceres_problem.SetManifold(block, intrinsics_manifolds[c].get());
           }
           for (int i = 0; i < Camera::kNumParams; ++i) {
-            if (std::isfinite(Camera::kLowerBounds[i])) ceres_problem.SetParameterLowerBound(block, i, Camera::kLowerBounds[i]);
-            if (std::isfinite(Camera::kUpperBounds[i])) ceres_problem.SetParameterUpperBound(block, i, Camera::kUpperBounds[i]);
+            if (std::isfinite(Camera::kLowerBounds[i]))
+              ceres_problem.SetParameterLowerBound(block, i, Camera::kLowerBounds[i]);
+            if (std::isfinite(Camera::kUpperBounds[i]))
+              ceres_problem.SetParameterUpperBound(block, i, Camera::kUpperBounds[i]);
           }
         },
         problem.cameras[c].camera);

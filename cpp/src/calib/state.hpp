@@ -13,8 +13,9 @@
 namespace conica::calib::detail {
 
 inline std::vector<double> params_of(const AnyCamera<double>& camera) {
-  return std::visit([](const auto& c) { return std::vector<double>(c.params().data(), c.params().data() + c.params().size()); },
-                    camera);
+  return std::visit(
+      [](const auto& c) { return std::vector<double>(c.params().data(), c.params().data() + c.params().size()); },
+      camera);
 }
 
 /// The camera of `like`'s model with `params` (its order).
@@ -33,8 +34,8 @@ inline Pose normalized(const Pose& p) { return make_pose(pose_rotation(p), pose_
 /// Projected - observed pixel of `o` with these cameras, extrinsics and view
 /// poses; NaN where its view has no pose or it does not project.
 inline Eigen::Vector2d residual(const Observation& o, const std::vector<AnyCamera<double>>& cameras,
-                                const std::vector<Pose>& T_cam_rig, const std::vector<std::optional<Pose>>& T_rig_target,
-                                const Problem& problem) {
+                                const std::vector<Pose>& T_cam_rig,
+                                const std::vector<std::optional<Pose>>& T_rig_target, const Problem& problem) {
   const std::optional<Pose>& view = T_rig_target[problem.view_of(o)];
   const Eigen::Vector2d nan = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   if (!view) return nan;
@@ -52,7 +53,8 @@ inline Eigen::Vector2d residual(const Observation& o, const std::vector<AnyCamer
 inline std::vector<Eigen::Vector2d> residuals(const Problem& problem, const Solution& s) {
   std::vector<Eigen::Vector2d> out;
   out.reserve(problem.observations.size());
-  for (const Observation& o : problem.observations) out.push_back(residual(o, s.cameras, s.T_cam_rig, s.T_rig_target, problem));
+  for (const Observation& o : problem.observations)
+    out.push_back(residual(o, s.cameras, s.T_cam_rig, s.T_rig_target, problem));
   return out;
 }
 
@@ -63,7 +65,8 @@ inline std::vector<Eigen::Vector2d> initial_residuals(const Problem& problem) {
     start.cameras.push_back(c.camera);
     start.T_cam_rig.push_back(normalized(c.T_cam_rig));
   }
-  for (const auto& p : problem.T_rig_target) start.T_rig_target.push_back(p ? std::optional<Pose>(normalized(*p)) : std::nullopt);
+  for (const auto& p : problem.T_rig_target)
+    start.T_rig_target.push_back(p ? std::optional<Pose>(normalized(*p)) : std::nullopt);
   return residuals(problem, start);
 }
 

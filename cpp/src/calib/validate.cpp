@@ -120,8 +120,7 @@ void check_problem(const Problem& problem, const SolveOptions& options, const st
     check_range("camera", k, o.camera, num_cameras, "one per camera");
     check_range("frame", k, o.frame, problem.num_frames, "one per frame");
     check_range("target", k, o.target, num_targets, "one per target");
-    check_range("point", k, o.point, static_cast<int>(problem.targets[o.target].points.size()),
-                "one per target point");
+    check_range("point", k, o.point, static_cast<int>(problem.targets[o.target].points.size()), "one per target point");
     if (!o.uv.allFinite()) fail("observation " + std::to_string(k) + ": the pixel is not finite");
     if (!seen.emplace(o.camera, o.frame, o.target, o.point).second) {
       fail("observation " + std::to_string(k) + ": camera " + std::to_string(o.camera) + " sees point " +

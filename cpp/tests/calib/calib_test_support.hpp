@@ -11,12 +11,12 @@
 #include <variant>
 #include <vector>
 
+#include "../typed_models.hpp"
 #include "conica/calib/problem.hpp"
 #include "conica/calib/solve.hpp"
 #include "conica/conica.hpp"
 #include "conica/transforms.hpp"
 #include "synthetic_views.hpp"
-#include "../typed_models.hpp"
 
 namespace conica_calib_test {
 

@@ -4,18 +4,17 @@
 // the model instantiated on ceres::Jet), and the refusals; for CornerCost
 // (blocks: intrinsics, T_cam_target) and RigCornerCost (intrinsics,
 // T_cam_rig, T_rig_target).
-#include <gtest/gtest.h>
+#include "conica/calib/corner_cost.hpp"
 
 #include <ceres/autodiff_cost_function.h>
+#include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-
 #include <random>
 #include <vector>
 
 #include "calib_cameras.hpp"
 #include "calib_test_support.hpp"
-#include "conica/calib/corner_cost.hpp"
 #include "synthetic_views.hpp"
 
 namespace conica_calib_test {

@@ -159,7 +159,8 @@ class RobustFitViewsTest : public ::testing::Test {
     views_ = make_views(typed_camera<conica::EUCM<double>>(cam_.truth), cam_.width, cam_.height, 4, 81, 0.3);
   }
   Problem problem() const {
-    return single_camera_problem(typed_camera<conica::EUCM<double>>(cam_.start), {}, views_, perturbed(views_.poses, 82));
+    return single_camera_problem(typed_camera<conica::EUCM<double>>(cam_.start), {}, views_,
+                                 perturbed(views_.poses, 82));
   }
   CalibCamera cam_;
   SyntheticViews views_;

@@ -178,8 +178,9 @@ TEST_F(SolveErrorsTest, NonFiniteCorner) {
 
 TEST_F(SolveErrorsTest, CornerThatDoesNotProjectAtTheStart) {
   problem_.T_rig_target[1]->coeffRef(6) = -1.0;  // board behind the camera
-  expect_refused("54 observations do not project validly from the initial intrinsics and poses (the first: camera 0, "
-                 "frame 1, target 0, point 0)");
+  expect_refused(
+      "54 observations do not project validly from the initial intrinsics and poses (the first: camera 0, "
+      "frame 1, target 0, point 0)");
 }
 
 TEST_F(SolveErrorsTest, BadLossScale) {

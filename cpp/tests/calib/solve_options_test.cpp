@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
-
 #include <cmath>
 #include <vector>
 
@@ -72,7 +71,8 @@ TEST_F(SolveOptionsTest, TheModelsBoundsHoldAtTheirLimit) {
     bool unproject(const Eigen::Vector2d& uv, Eigen::Vector3d& ray) const { return aim.unproject(uv, ray); }
     bool project(const Eigen::Vector3d& X, Eigen::Vector2d& uv) const {
       const double alpha = p[4], beta = p[5];
-      const double eta = alpha * std::sqrt(beta * (X.x() * X.x() + X.y() * X.y()) + X.z() * X.z()) + (1 - alpha) * X.z();
+      const double eta =
+          alpha * std::sqrt(beta * (X.x() * X.x() + X.y() * X.y()) + X.z() * X.z()) + (1 - alpha) * X.z();
       if (!(X.z() > 0 && eta > 0)) return false;
       uv = Eigen::Vector2d(p[0] * X.x() / eta + p[2], p[1] * X.y() / eta + p[3]);
       return true;
@@ -100,7 +100,7 @@ TEST_F(SolveOptionsTest, AllIntrinsicsFixedFitsThePosesOnly) {
     ASSERT_TRUE(r.T_rig_target[j].has_value());
     const Pose& got = *r.T_rig_target[j];
     EXPECT_GT(rotation_distance(start[j], exact_.poses[j]), 0.01);  // the start was off ...
-    EXPECT_LT(rotation_distance(got, exact_.poses[j]), 1e-6);        // ... and the pose moved to the truth
+    EXPECT_LT(rotation_distance(got, exact_.poses[j]), 1e-6);       // ... and the pose moved to the truth
     EXPECT_LT((conica::pose_translation(got) - conica::pose_translation(exact_.poses[j])).norm(),
               1e-6 * conica::pose_translation(exact_.poses[j]).norm());
   }

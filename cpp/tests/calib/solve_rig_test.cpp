@@ -125,8 +125,9 @@ SolveOptions exact_options() {
 class RigTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    views_ = make_rig_views({rig_camera<EUCM<double>>(conica::identity_pose()), rig_camera<DoubleSphere<double>>(true_cam1_rig())},
-                            {checkerboard()}, 14, 91);
+    views_ = make_rig_views(
+        {rig_camera<EUCM<double>>(conica::identity_pose()), rig_camera<DoubleSphere<double>>(true_cam1_rig())},
+        {checkerboard()}, 14, 91);
     drop(views_, 1, 0);
     drop(views_, 1, 2);
     drop(views_, 0, 1);
@@ -229,9 +230,8 @@ TEST_F(RigTest, RobustFitFindsOutliersOfEitherCamera) {
 // every frame, one camera; board 1 missing from frames 2 and 5 (its views
 // unposed).
 TEST(TwoTargets, ExactCornersFromAPerturbedStartGiveTheTruth) {
-  RigViews views =
-      make_rig_views({rig_camera<EUCM<double>>(conica::identity_pose())}, {checkerboard(), checkerboard(7, 5, 0.03)},
-                     10, 101);
+  RigViews views = make_rig_views({rig_camera<EUCM<double>>(conica::identity_pose())},
+                                  {checkerboard(), checkerboard(7, 5, 0.03)}, 10, 101);
   drop_view(views, 2, 1);
   drop_view(views, 5, 1);
   const Problem problem = rig_problem(views, {start_setup<EUCM<double>>(conica::identity_pose())}, 102);

@@ -6,7 +6,6 @@
 #pragma once
 
 #include <Eigen/Geometry>
-
 #include <cmath>
 #include <optional>
 #include <random>
@@ -58,10 +57,11 @@ std::optional<Pose> board_pose_attempt(const Camera& camera, int width, int heig
   Eigen::Vector3d ray;
   if (!camera.unproject(pixel, ray)) return std::nullopt;
   const Eigen::Vector3d axis = Eigen::Vector3d(unit(rng) - 0.5, unit(rng) - 0.5, 0.0).normalized();
-  const Eigen::Quaterniond q = (Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), ray) *
-                                Eigen::Quaterniond(Eigen::AngleAxisd(kMaxTiltRad * unit(rng), axis)) *
-                                Eigen::Quaterniond(Eigen::AngleAxisd(kPi / 6 * (unit(rng) - 0.5), Eigen::Vector3d::UnitZ())))
-                                   .normalized();
+  const Eigen::Quaterniond q =
+      (Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), ray) *
+       Eigen::Quaterniond(Eigen::AngleAxisd(kMaxTiltRad * unit(rng), axis)) *
+       Eigen::Quaterniond(Eigen::AngleAxisd(kPi / 6 * (unit(rng) - 0.5), Eigen::Vector3d::UnitZ())))
+          .normalized();
   return conica::make_pose(q, distance * (0.8 + 0.5 * unit(rng)) * ray - q * centre);
 }
 
@@ -118,8 +118,10 @@ SyntheticViews make_views(const Camera& camera, int width, int height, int num_f
 inline Pose perturbed(const Pose& p, std::mt19937& rng, std::normal_distribution<double>& n, double angle_rad = 0.017,
                       double shift = 0.01) {
   const Eigen::Vector3d w(n(rng), n(rng), n(rng));
-  const Eigen::Quaterniond q = Eigen::Quaterniond(Eigen::AngleAxisd(angle_rad, w.normalized())) * conica::pose_rotation(p);
-  return conica::make_pose(q, conica::pose_translation(p) + shift * Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized());
+  const Eigen::Quaterniond q =
+      Eigen::Quaterniond(Eigen::AngleAxisd(angle_rad, w.normalized())) * conica::pose_rotation(p);
+  return conica::make_pose(q,
+                           conica::pose_translation(p) + shift * Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized());
 }
 
 /// The poses moved by about 1 cm and 1 degree: a start for the solver.

@@ -3,18 +3,16 @@
 // Jacobian against ceres::Jet and, on the manifold (Ceres' QuaternionManifold,
 // w first), against central differences of Eigen's rotation; compose and
 // inverse against Eigen::Isometry3d.
-#include <gtest/gtest.h>
+#include "conica/transforms.hpp"
 
 #include <ceres/jet.h>
 #include <ceres/manifold.h>
 #include <ceres/product_manifold.h>
+#include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-
 #include <random>
 #include <vector>
-
-#include "conica/transforms.hpp"
 
 namespace {
 

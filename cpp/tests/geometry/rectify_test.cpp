@@ -2,6 +2,8 @@
 // per-point composition view ray -> rotation -> project, masked where that
 // has no valid pixel inside the source image, and the same on any number of
 // threads.
+#include "conica/geometry/rectify.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,15 +11,14 @@
 #include <vector>
 
 #include "conica/conica.hpp"
-#include "conica/geometry/rectify.hpp"
 
 namespace {
 
+using conica::geometry::EquirectView;
 using conica::geometry::ImageSize;
 using conica::geometry::kMaskedValue;
 using conica::geometry::Mat33;
 using conica::geometry::PinholeView;
-using conica::geometry::EquirectView;
 using conica::geometry::rectify_maps;
 using conica::geometry::rotation_source_from_virtual;
 using conica::geometry::ViewIntrinsics;
@@ -27,12 +28,34 @@ constexpr double kFloatRounding = 1e-3;  // px: float32 maps of coordinates belo
 // One plausible camera per model, on a 1296 x 966 image.
 template <typename Camera>
 Camera make();
-template <> conica::EUCM<double> make() { return conica::EUCM<double>((conica::EUCM<double>::Params() << 330, 330, 648, 483, 0.63, 1.02).finished()); }
-template <> conica::UCM<double> make() { return conica::UCM<double>((conica::UCM<double>::Params() << 520, 520, 648, 483, 0.9).finished()); }
-template <> conica::UCMD<double> make() { return conica::UCMD<double>((conica::UCMD<double>::Params() << 700, 700, 648, 483, 1.2, -0.2, 0.05, 0, 5e-4, -3e-4).finished()); }
-template <> conica::DoubleSphere<double> make() { return conica::DoubleSphere<double>((conica::DoubleSphere<double>::Params() << 300, 300, 648, 483, -0.2, 0.6).finished()); }
-template <> conica::KannalaBrandt4<double> make() { return conica::KannalaBrandt4<double>((conica::KannalaBrandt4<double>::Params() << 380, 380, 648, 483, -0.0015, -0.0033, 0.006, -0.0037).finished()); }
-template <> conica::Pinhole<double> make() { return conica::Pinhole<double>((conica::Pinhole<double>::Params() << 900, 900, 648, 483, -0.3, 0.1, 1e-3, -1e-3, 0, 0, 0, 0).finished()); }
+template <>
+conica::EUCM<double> make() {
+  return conica::EUCM<double>((conica::EUCM<double>::Params() << 330, 330, 648, 483, 0.63, 1.02).finished());
+}
+template <>
+conica::UCM<double> make() {
+  return conica::UCM<double>((conica::UCM<double>::Params() << 520, 520, 648, 483, 0.9).finished());
+}
+template <>
+conica::UCMD<double> make() {
+  return conica::UCMD<double>(
+      (conica::UCMD<double>::Params() << 700, 700, 648, 483, 1.2, -0.2, 0.05, 0, 5e-4, -3e-4).finished());
+}
+template <>
+conica::DoubleSphere<double> make() {
+  return conica::DoubleSphere<double>(
+      (conica::DoubleSphere<double>::Params() << 300, 300, 648, 483, -0.2, 0.6).finished());
+}
+template <>
+conica::KannalaBrandt4<double> make() {
+  return conica::KannalaBrandt4<double>(
+      (conica::KannalaBrandt4<double>::Params() << 380, 380, 648, 483, -0.0015, -0.0033, 0.006, -0.0037).finished());
+}
+template <>
+conica::Pinhole<double> make() {
+  return conica::Pinhole<double>(
+      (conica::Pinhole<double>::Params() << 900, 900, 648, 483, -0.3, 0.1, 1e-3, -1e-3, 0, 0, 0, 0).finished());
+}
 
 constexpr ImageSize kSource{1296, 966};
 
@@ -54,8 +77,8 @@ int expect_composition(const Camera& camera, const View& view, const Mat33& R, R
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       Eigen::Vector2d uv;
-      const bool ok = camera.project(R * ray_of(u, v), uv) && uv[0] >= 0 && uv[0] <= kSource.width - 1 &&
-                      uv[1] >= 0 && uv[1] <= kSource.height - 1;
+      const bool ok = camera.project(R * ray_of(u, v), uv) && uv[0] >= 0 && uv[0] <= kSource.width - 1 && uv[1] >= 0 &&
+                      uv[1] <= kSource.height - 1;
       const int i = v * w + u;
       EXPECT_EQ(mask[i] != 0, ok) << u << ", " << v;
       if (ok) {
@@ -76,9 +99,8 @@ int expect_composition(const Camera& camera, const View& view, const Mat33& R, R
 TYPED_TEST(RectifyTest, PinholeMapsAreThePerPointComposition) {
   // 160 x 120 px at fx 20: 152 x 143 deg, past the edges of the pinhole's image.
   const PinholeView view{ViewIntrinsics{20.0, 20.0, 79.5, 59.5, 160, 120}};
-  expect_composition(make<TypeParam>(), view, rotation_source_from_virtual(0.3, -0.1, 0.05), [](int u, int v) {
-    return Eigen::Vector3d((u - 79.5) / 20.0, (v - 59.5) / 20.0, 1.0);
-  });
+  expect_composition(make<TypeParam>(), view, rotation_source_from_virtual(0.3, -0.1, 0.05),
+                     [](int u, int v) { return Eigen::Vector3d((u - 79.5) / 20.0, (v - 59.5) / 20.0, 1.0); });
 }
 
 TYPED_TEST(RectifyTest, EquirectMapsAreThePerPointComposition) {
@@ -111,8 +133,8 @@ TEST(Rectify, DirectionsBeyondTheModelAreMasked) {
   const PinholeView view{ViewIntrinsics{32.0, 32.0, 31.5, 23.5, 64, 48}};
   std::vector<float> mx(64 * 48), my(64 * 48);
   std::vector<std::uint8_t> mask(64 * 48, 1);
-  rectify_maps(camera, kSource, view, rotation_source_from_virtual(3.14159265358979323846, 0, 0), mx.data(),
-               my.data(), mask.data());
+  rectify_maps(camera, kSource, view, rotation_source_from_virtual(3.14159265358979323846, 0, 0), mx.data(), my.data(),
+               mask.data());
   for (int i = 0; i < 64 * 48; ++i) {
     EXPECT_EQ(mask[i], 0);
     EXPECT_EQ(mx[i], kMaskedValue);
@@ -133,8 +155,7 @@ TEST(Rectify, EmptySizesThrow) {
   const auto camera = make<conica::EUCM<double>>();
   const PinholeView view{ViewIntrinsics{32.0, 32.0, 31.5, 23.5, 64, 48}};
   float x, y;
-  EXPECT_THROW(rectify_maps(camera, ImageSize{0, 10}, view, Mat33::Identity(), &x, &y, nullptr),
-               std::invalid_argument);
+  EXPECT_THROW(rectify_maps(camera, ImageSize{0, 10}, view, Mat33::Identity(), &x, &y, nullptr), std::invalid_argument);
 }
 
 }  // namespace

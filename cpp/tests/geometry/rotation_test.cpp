@@ -1,12 +1,11 @@
 // The rotation convention of conica/geometry/rotation.hpp, against columns
 // worked by hand from Ry(yaw) Rx(pitch) Rz(roll) (x right, y down, z forward).
+#include "conica/geometry/rotation.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
-
 #include <cmath>
-
-#include "conica/geometry/rotation.hpp"
 
 namespace {
 

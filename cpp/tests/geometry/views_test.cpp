@@ -1,11 +1,11 @@
 // The virtual cameras of conica/geometry/views.hpp: ray and project are
 // inverse, and each keeps what it should (docs/geometry.md).
+#include "conica/geometry/views.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <stdexcept>
-
-#include "conica/geometry/views.hpp"
 
 namespace {
 
@@ -16,7 +16,7 @@ using conica::geometry::ViewIntrinsics;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
-constexpr double kRoundTrip = 1e-9;  // px; atan2 / sin / cos of angles below 2 pi
+constexpr double kRoundTrip = 1e-9;                                      // px; atan2 / sin / cos of angles below 2 pi
 const ViewIntrinsics kIntrinsics{150.0, 160.0, 319.5, 239.5, 640, 480};  // equirect: +-1.5 rad of latitude
 
 template <typename View>

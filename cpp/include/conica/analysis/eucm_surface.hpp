@@ -27,9 +27,12 @@ inline ConicType eucm_conic_type(double alpha) {
 
 inline const char* to_string(ConicType t) {
   switch (t) {
-    case ConicType::kHyperbola: return "hyperbola";
-    case ConicType::kParabola: return "parabola";
-    case ConicType::kEllipse: return "ellipse";
+    case ConicType::kHyperbola:
+      return "hyperbola";
+    case ConicType::kParabola:
+      return "parabola";
+    case ConicType::kEllipse:
+      return "ellipse";
   }
   return "";
 }

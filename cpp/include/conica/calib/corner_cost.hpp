@@ -86,7 +86,8 @@ class RigCornerCost final : public ceres::SizedCostFunction<2, Camera::kNumParam
     double* d_r_d_rig_target = jacobians ? jacobians[2] : nullptr;
     const bool want_X = d_r_d_cam_rig || d_r_d_rig_target;
     Eigen::Matrix<double, 3, kPoseSize, Eigen::RowMajor> d_Xr_d_rig_target, d_Xc_d_cam_rig;
-    const Vec3<double> Xr = transform_point(parameters[2], target_point_, d_r_d_rig_target ? &d_Xr_d_rig_target : nullptr);
+    const Vec3<double> Xr =
+        transform_point(parameters[2], target_point_, d_r_d_rig_target ? &d_Xr_d_rig_target : nullptr);
     const Vec3<double> Xc = transform_point(parameters[1], Xr, d_r_d_cam_rig ? &d_Xc_d_cam_rig : nullptr);
     Vec2<double> uv;
     Mat23<double> d_uv_d_X;

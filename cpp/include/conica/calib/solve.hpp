@@ -37,7 +37,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <optional>
 #include <stdexcept>

@@ -18,7 +18,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <algorithm>
 #include <cstdint>
 #include <stdexcept>
@@ -87,9 +86,8 @@ void rectify_maps(const Camera& camera, ImageSize source, const View& view, cons
   workers.reserve(threads);
   for (int t = 0; t < threads; ++t) {
     const int begin = view.k.height * t / threads, end = view.k.height * (t + 1) / threads;
-    workers.emplace_back([&, begin, end] {
-      rectify_rows(camera, source, view, R_source_from_virtual, begin, end, map_x, map_y, mask);
-    });
+    workers.emplace_back(
+        [&, begin, end] { rectify_rows(camera, source, view, R_source_from_virtual, begin, end, map_x, map_y, mask); });
   }
   for (auto& w : workers) w.join();
 }

@@ -18,7 +18,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cmath>
 
 namespace conica::geometry {
@@ -34,7 +33,7 @@ inline Mat33 rotation_source_from_virtual(double yaw, double pitch, double roll)
   Ry << cy, 0, sy,  //
       0, 1, 0,      //
       -sy, 0, cy;
-  Rx << 1, 0, 0,  //
+  Rx << 1, 0, 0,   //
       0, cp, -sp,  //
       0, sp, cp;
   Rz << cr, -sr, 0,  //

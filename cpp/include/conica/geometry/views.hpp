@@ -19,7 +19,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cmath>
 #include <stdexcept>
 #include <string>

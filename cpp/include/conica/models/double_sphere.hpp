@@ -39,8 +39,7 @@ class DoubleSphere {
   static constexpr int kNumParams = 6;
   static constexpr const char* kName = "ds";
   static constexpr const char* kClassName = "DoubleSphere";
-  static constexpr std::array<const char*, kNumParams> kParamNames = {"fu", "fv", "u0", "v0",
-                                                                     "xi", "alpha"};
+  static constexpr std::array<const char*, kNumParams> kParamNames = {"fu", "fv", "u0", "v0", "xi", "alpha"};
   using Params = VecN<Scalar, kNumParams>;
   /// Closed bounds of each parameter for an optimiser (params_valid is the
   /// exact domain; bounds that params_valid excludes, such as fu = 0, are
@@ -160,7 +159,7 @@ class DoubleSphere {
     // d1 = |X| is NaN or infinite where X is not finite (or |X|^2 overflows): invalid.
     if (!(d1 > Scalar(0) && detail::is_finite(d1) && d2 > Scalar(0))) return false;
     if (alpha <= Scalar(0.5)) return zeta * (Scalar(1) - alpha) > -alpha * d2;  // den > 0
-    return zeta * alpha >= -(Scalar(1) - alpha) * d2;  // not past the widest point
+    return zeta * alpha >= -(Scalar(1) - alpha) * d2;                           // not past the widest point
   }
 
   Params params_;

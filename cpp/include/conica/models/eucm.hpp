@@ -35,8 +35,7 @@ class EUCM {
   static constexpr int kNumParams = 6;
   static constexpr const char* kName = "eucm";
   static constexpr const char* kClassName = "EUCM";
-  static constexpr std::array<const char*, kNumParams> kParamNames = {"fu", "fv", "u0", "v0",
-                                                                     "alpha", "beta"};
+  static constexpr std::array<const char*, kNumParams> kParamNames = {"fu", "fv", "u0", "v0", "alpha", "beta"};
   using Params = VecN<Scalar, kNumParams>;
   /// Closed bounds of each parameter for an optimiser (params_valid is the
   /// exact domain; bounds that params_valid excludes, such as fu = 0, are

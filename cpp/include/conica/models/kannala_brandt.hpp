@@ -33,8 +33,7 @@ class KannalaBrandt4 {
   static constexpr int kNumParams = 8;
   static constexpr const char* kName = "kb4";
   static constexpr const char* kClassName = "KannalaBrandt4";
-  static constexpr std::array<const char*, kNumParams> kParamNames = {"fu", "fv", "u0", "v0",
-                                                                     "k1", "k2", "k3", "k4"};
+  static constexpr std::array<const char*, kNumParams> kParamNames = {"fu", "fv", "u0", "v0", "k1", "k2", "k3", "k4"};
   using Params = VecN<Scalar, kNumParams>;
   /// Closed bounds of each parameter for an optimiser (params_valid is the
   /// exact domain; bounds that params_valid excludes, such as fu = 0, are
@@ -72,8 +71,7 @@ class KannalaBrandt4 {
     using std::atan2;
     using std::sqrt;
     const Scalar r = sqrt(X[0] * X[0] + X[1] * X[1]);
-    return (r > Scalar(0) || X[2] > Scalar(0)) && atan2(r, X[2]) < Scalar(theta_max_) &&
-           detail::is_finite(r);
+    return (r > Scalar(0) || X[2] > Scalar(0)) && atan2(r, X[2]) < Scalar(theta_max_) && detail::is_finite(r);
   }
 
   bool project(const Vec3<Scalar>& X, Vec2<Scalar>& uv, Mat23<Scalar>* d_uv_d_X = nullptr,
@@ -270,13 +268,13 @@ class KannalaBrandt4 {
   }
 
   static double compute_theta_max(const Params& p) {
-    return std::min(kPi, detail::first_nonpositive([&p](double t) { return d_theta_d_of(p, t); }, 1e-6, kPi,
-                                                   4096, false));
+    return std::min(kPi,
+                    detail::first_nonpositive([&p](double t) { return d_theta_d_of(p, t); }, 1e-6, kPi, 4096, false));
   }
 
   Params params_;
-  double theta_max_;    // the largest valid ray angle
-  double theta_d_max_;  // theta_d(theta_max_): the largest |m| that unprojects
+  double theta_max_;                      // the largest valid ray angle
+  double theta_d_max_;                    // theta_d(theta_max_): the largest |m| that unprojects
   std::array<double, 4> inverse_series_;  // the first guess of solve_theta
 };
 

@@ -29,14 +29,16 @@ class Pinhole {
   static constexpr int kNumParams = 12;
   static constexpr const char* kName = "pinhole";
   static constexpr const char* kClassName = "Pinhole";
-  static constexpr std::array<const char*, kNumParams> kParamNames = {
-      "fu", "fv", "u0", "v0", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"};
+  static constexpr std::array<const char*, kNumParams> kParamNames = {"fu", "fv", "u0", "v0", "k1", "k2",
+                                                                      "p1", "p2", "k3", "k4", "k5", "k6"};
   using Params = VecN<Scalar, kNumParams>;
   /// Closed bounds of each parameter for an optimiser (params_valid is the
   /// exact domain; bounds that params_valid excludes, such as fu = 0, are
   /// never reached by a converging solve).
-  static constexpr std::array<double, kNumParams> kLowerBounds = {0, 0, -kInf, -kInf, -kInf, -kInf, -kInf, -kInf, -kInf, -kInf, -kInf, -kInf};
-  static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf};
+  static constexpr std::array<double, kNumParams> kLowerBounds = {0,     0,     -kInf, -kInf, -kInf, -kInf,
+                                                                  -kInf, -kInf, -kInf, -kInf, -kInf, -kInf};
+  static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, kInf, kInf,
+                                                                  kInf, kInf, kInf, kInf, kInf, kInf};
   /// The shape a fit starts from when nothing is known: no distortion, the
   /// plain pinhole of eq. 1.
   static constexpr std::array<double, kNumParams - 4> kNeutralShape = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
@@ -77,8 +79,7 @@ class Pinhole {
     const Vec2<Scalar> m(X[0] * iz, X[1] * iz);  // eq. 3
     Mat22<Scalar> d_md_d_m;
     Eigen::Matrix<Scalar, 2, 8> d_md_d_c;
-    const Vec2<Scalar> md = distortion_.distort(m, d_uv_d_X ? &d_md_d_m : nullptr,
-                                                d_uv_d_params ? &d_md_d_c : nullptr);
+    const Vec2<Scalar> md = distortion_.distort(m, d_uv_d_X ? &d_md_d_m : nullptr, d_uv_d_params ? &d_md_d_c : nullptr);
     uv = detail::pixel_from_normalized(params_, md);
     if (d_uv_d_X) {
       Mat23<Scalar> d_m_d_X;

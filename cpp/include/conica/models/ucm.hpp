@@ -121,9 +121,8 @@ class UCM {
     const Scalar k = (xi + root) / (Scalar(1) + r2);
     ray << k * m[0], k * m[1], k - xi;  // unit length by construction
     if (d_ray_d_uv) {
-      const Scalar dk_dr2 =
-          ((Scalar(1) - xi * xi) / (Scalar(2) * root) * (Scalar(1) + r2) - (xi + root)) /
-          ((Scalar(1) + r2) * (Scalar(1) + r2));
+      const Scalar dk_dr2 = ((Scalar(1) - xi * xi) / (Scalar(2) * root) * (Scalar(1) + r2) - (xi + root)) /
+                            ((Scalar(1) + r2) * (Scalar(1) + r2));
       Mat32<Scalar> d_ray_d_m;
       for (int j = 0; j < 2; ++j) {
         const Scalar dk = dk_dr2 * Scalar(2) * m[j];

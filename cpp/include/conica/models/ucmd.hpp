@@ -28,14 +28,16 @@ class UCMD {
   static constexpr int kNumParams = 10;
   static constexpr const char* kName = "ucmd";
   static constexpr const char* kClassName = "UCMD";
-  static constexpr std::array<const char*, kNumParams> kParamNames = {
-      "fu", "fv", "u0", "v0", "xi", "k1", "k2", "k3", "k4", "k5"};
+  static constexpr std::array<const char*, kNumParams> kParamNames = {"fu", "fv", "u0", "v0", "xi",
+                                                                      "k1", "k2", "k3", "k4", "k5"};
   using Params = VecN<Scalar, kNumParams>;
   /// Closed bounds of each parameter for an optimiser (params_valid is the
   /// exact domain; bounds that params_valid excludes, such as fu = 0, are
   /// never reached by a converging solve).
-  static constexpr std::array<double, kNumParams> kLowerBounds = {0, 0, -kInf, -kInf, 0, -kInf, -kInf, -kInf, -kInf, -kInf};
-  static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf};
+  static constexpr std::array<double, kNumParams> kLowerBounds = {0,     0,     -kInf, -kInf, 0,
+                                                                  -kInf, -kInf, -kInf, -kInf, -kInf};
+  static constexpr std::array<double, kNumParams> kUpperBounds = {kInf, kInf, kInf, kInf, kInf,
+                                                                  kInf, kInf, kInf, kInf, kInf};
   /// The shape a fit starts from when nothing is known: UCM's xi = 1 and no
   /// distortion.
   static constexpr std::array<double, kNumParams - 4> kNeutralShape = {1.0, 0.0, 0.0, 0.0, 0.0, 0.0};
@@ -51,8 +53,7 @@ class UCMD {
     return out;
   }
 
-  explicit UCMD(const Params& params)
-      : params_(params), sphere_(unit_ucm(params[4])), distortion_(coeffs(params)) {}
+  explicit UCMD(const Params& params) : params_(params), sphere_(unit_ucm(params[4])), distortion_(coeffs(params)) {}
   const Params& params() const { return params_; }
 
   static bool params_valid(const Params& p, std::string* why = nullptr) {
@@ -81,7 +82,7 @@ class UCMD {
     Eigen::Matrix<Scalar, 2, 8> d_md_d_c;
     const Vec2<Scalar> md = distortion_.distort(m, (d_uv_d_X || d_uv_d_params) ? &d_md_d_m : nullptr,
                                                 d_uv_d_params ? &d_md_d_c : nullptr);  // eq. 7
-    uv = detail::pixel_from_normalized(params_, md);  // eq. 8
+    uv = detail::pixel_from_normalized(params_, md);                                   // eq. 8
     if (d_uv_d_X) *d_uv_d_X = detail::scale_by_focal(params_, Mat23<Scalar>(d_md_d_m * d_m_d_X));
     if (d_uv_d_params) {
       Eigen::Matrix<Scalar, 2, kNumParams - 4> d_md_d_shape;

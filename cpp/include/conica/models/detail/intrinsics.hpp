@@ -36,8 +36,7 @@ Mat23<S> scale_by_focal(const VecN<S, N>& params, const Mat23<S>& d_m_d_X) {
 /// Fills the columns of fu, fv, u0, v0 and scales the model's own columns
 /// (given as d_m_d_shape, the derivative of m) by the focal lengths.
 template <typename S, int N>
-void fill_d_uv_d_params(const VecN<S, N>& params, const Vec2<S>& m,
-                        const Eigen::Matrix<S, 2, N - 4>& d_m_d_shape,
+void fill_d_uv_d_params(const VecN<S, N>& params, const Vec2<S>& m, const Eigen::Matrix<S, 2, N - 4>& d_m_d_shape,
                         Mat2N<S, N>& d_uv_d_params) {
   d_uv_d_params.template leftCols<4>() << m[0], S(0), S(1), S(0),  //
       S(0), m[1], S(0), S(1);

@@ -15,12 +15,11 @@
 // directions; beyond it two points of the plane would share a pixel.
 #pragma once
 
+#include <Eigen/LU>
 #include <array>
 #include <cmath>
 #include <limits>
 #include <type_traits>
-
-#include <Eigen/LU>
 
 #include "conica/models/detail/fold.hpp"
 #include "conica/models/detail/intrinsics.hpp"
@@ -94,8 +93,8 @@ class RadialTangential {
   template <int N>
   bool undistort_pixel(const VecN<S, N>& params, const Vec2<S>& uv, Vec2<S>& m, Mat22<S>* d_m_d_uv) const {
     const Vec2<S> md = normalized_from_pixel(params, uv);
-    const double tol = normalized_tolerance<S>(std::max(scalar_part(params[0]), scalar_part(params[1])),
-                                               norm_of(values_of(md)));
+    const double tol =
+        normalized_tolerance<S>(std::max(scalar_part(params[0]), scalar_part(params[1])), norm_of(values_of(md)));
     Mat22<S> d_md_d_m;
     if (!undistort(md, m, tol, &d_md_d_m)) return false;
     if (d_m_d_uv) {
@@ -186,8 +185,7 @@ class RadialTangential {
   /// (robust from any start, even far out where the polynomial's high powers
   /// dominate), then Newton's method in 2-D for the tangential terms, each
   /// step halved until it stays inside the valid disc.
-  bool newton_from_radial_solution(const Vec2<double>& md, double tolerance, Vec2<double>& m,
-                                   Mat22<double>& J) const {
+  bool newton_from_radial_solution(const Vec2<double>& md, double tolerance, Vec2<double>& m, Mat22<double>& J) const {
     constexpr int kMaxIterations = 50;
     const double rd = norm_of(md);
     double r = 0;

@@ -40,8 +40,8 @@ void sinc_cos(bool series, const Scalar& t2, const Scalar& theta, Scalar& sinc, 
     sinc = Scalar(1) + t2 * (Scalar(-1.0 / 6) + t2 * (Scalar(1.0 / 120) + t2 * Scalar(-1.0 / 5040)));
     dsinc_over_theta =
         Scalar(-1.0 / 3) + t2 * (Scalar(1.0 / 30) + t2 * (Scalar(-1.0 / 840) + t2 * Scalar(1.0 / 45360)));
-    cos_theta = Scalar(1) + t2 * (Scalar(-0.5) + t2 * (Scalar(1.0 / 24) + t2 * (Scalar(-1.0 / 720) +
-                                                                                t2 * Scalar(1.0 / 40320))));
+    cos_theta = Scalar(1) +
+                t2 * (Scalar(-0.5) + t2 * (Scalar(1.0 / 24) + t2 * (Scalar(-1.0 / 720) + t2 * Scalar(1.0 / 40320))));
   } else {
     sinc = sin(theta) / theta;
     dsinc_over_theta = (theta * cos(theta) - sin(theta)) / (theta * theta * theta);
