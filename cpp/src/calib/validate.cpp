@@ -24,7 +24,7 @@ void check_pose(const Pose& p, const std::string& what) {
   if (!(p.head<4>().norm() > 0.0)) fail(what + ": the quaternion is zero");
 }
 
-/// The camera's fixed names known, its intrinsics inside the model's bounds.
+/// The camera's fixed names known, its intrinsics inside the model's bounds and domain.
 void check_camera(const CameraSetup& setup, int c) {
   const std::string at = "cameras[" + std::to_string(c) + "]";
   fixed_indices(setup);
@@ -33,7 +33,7 @@ void check_camera(const CameraSetup& setup, int c) {
         using Camera = std::decay_t<decltype(camera)>;
         for (int i = 0; i < Camera::kNumParams; ++i) {
           const double v = camera.params()[i];
-          if (!(v >= Camera::kLowerBounds[i] && v <= Camera::kUpperBounds[i])) {
+          if (std::isfinite(v) && !(v >= Camera::kLowerBounds[i] && v <= Camera::kUpperBounds[i])) {
             std::ostringstream s;
             s.precision(17);
             s << at << " (" << Camera::kName << "): initial " << Camera::kParamNames[i] << " = " << v
@@ -41,6 +41,10 @@ void check_camera(const CameraSetup& setup, int c) {
             fail(s.str());
           }
         }
+        // The bounds are closed and the domain need not be (fu = 0, double
+        // sphere's xi = -1): a camera outside it fails Ceres' first evaluation.
+        std::string why;
+        if (!Camera::params_valid(camera.params(), &why)) fail(at + " (" + Camera::kName + "): " + why);
       },
       setup.camera);
   check_pose(setup.T_cam_rig, at + ".T_cam_rig");

@@ -11,7 +11,8 @@ namespace conica::calib::detail {
 
 /// Cameras, targets, observations, poses and options of a solve:
 /// - at least one camera; camera 0's T_cam_rig the identity (it is the rig frame);
-/// - every camera's fixed names among its parameters, its intrinsics inside the model's bounds;
+/// - every camera's fixed names among its parameters, its intrinsics inside the model's bounds and
+///   domain (Camera::params_valid: finite, fu, fv > 0, ...);
 /// - finite target points, extrinsics and view poses, quaternions of non-zero norm;
 /// - observations with camera, frame, target and point in range, finite pixels, no
 ///   (camera, frame, target, point) twice; `use` empty or one flag per observation;

@@ -63,6 +63,39 @@ TEST_F(SolveErrorsTest, ParametersOutsideTheBounds) {
   expect_refused("alpha");
 }
 
+// Inside the optimiser's bounds but outside the model's domain (fu = 0 is
+// EUCM's lower bound; NaN is no number): refused by name, before Ceres would
+// fail its first evaluation.
+TEST_F(SolveErrorsTest, ParametersOutsideTheDomain) {
+  std::vector<double> p = cam_.truth;
+  p[0] = 0.0;
+  set_params(p);
+  expect_refused("cameras[0] (eucm): fu must be > 0");
+  p = cam_.truth;
+  p[4] = std::numeric_limits<double>::quiet_NaN();
+  set_params(p);
+  expect_refused("cameras[0] (eucm): alpha is not a finite number");
+}
+
+// Double sphere's xi = -1 is on its bound [-1, 1] but outside its domain (-1, 1].
+TEST(SolveDomain, DoubleSphereXiOnItsBoundIsRefused) {
+  using conica::DoubleSphere;
+  const CalibCamera cam = CameraFor<DoubleSphere<double>>::get();
+  const SyntheticViews views = make_views(typed_camera<DoubleSphere<double>>(cam.truth), cam.width, cam.height, 3, 52);
+  std::vector<double> start = cam.truth;
+  start[4] = -1.0;
+  SolveOptions options;
+  options.threads = 1;
+  try {
+    const auto s = conica::calib::solve(
+        single_camera_problem(typed_camera<DoubleSphere<double>>(start), {}, views, views.poses), options);
+    ADD_FAILURE() << "no exception; the solve said: " << s.message;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("cameras[0] (ds): xi = -1 must be in (-1, 1]"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST_F(SolveErrorsTest, UnknownFixedName) {
   problem_.cameras[0].fixed = {"xi"};
   expect_refused("fixed: 'xi' is not a parameter of eucm (parameters: fu fv u0 v0 alpha beta)");
