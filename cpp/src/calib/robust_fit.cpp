@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "conica/calib/solve.hpp"
+#include "validate.hpp"
 
 namespace conica::calib {
 namespace {
@@ -71,9 +72,10 @@ RobustFit robust_fit(const Problem& problem, const RobustOptions& options, const
     throw std::invalid_argument("inliers: " + std::to_string(initial_inliers.size()) + " flags for " +
                                 std::to_string(M) + " observations");
   }
-  if (static_cast<int>(problem.T_rig_target.size()) != problem.num_views()) {
-    throw std::invalid_argument("T_rig_target: one pose per frame and target is needed");
-  }
+  // The whole problem is checked before its indices are used below (an
+  // observation's view indexes the per-view tables); no flag set in `use`,
+  // as a view without a pose is simply not fitted here.
+  detail::check_problem(problem, options.solve, std::vector<bool>(M, false));
   const int V = problem.num_views();
   std::vector<std::vector<std::size_t>> of_view(V);
   for (std::size_t k = 0; k < M; ++k) {

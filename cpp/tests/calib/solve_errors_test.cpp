@@ -242,6 +242,21 @@ TEST_F(SolveErrorsTest, RobustFitChecksItsInlierMask) {
   }
 }
 
+// robust_fit indexes its per-view tables by frame * targets + target: an
+// observation out of range must be refused before that, not read out of bounds.
+TEST_F(SolveErrorsTest, RobustFitRefusesAnOutOfRangeFrameBeforeIndexingByIt) {
+  conica::calib::RobustOptions options;
+  options.solve = options_;
+  problem_.observations[7].frame = std::numeric_limits<int>::max();
+  try {
+    conica::calib::robust_fit(problem_, options);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("observation 7: frame 2147483647 is outside [0, 3)"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(ParseLoss, NamesTheAcceptedValues) {
   EXPECT_EQ(conica::calib::parse_loss("none"), Loss::kNone);
   EXPECT_EQ(conica::calib::parse_loss("huber"), Loss::kHuber);
