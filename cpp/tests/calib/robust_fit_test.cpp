@@ -192,6 +192,31 @@ TEST_F(RobustFitViewsTest, FewerThanThreeSurvivingViewsFailTheCalibration) {
   EXPECT_EQ(fit.view_rejected[3], "");
 }
 
+// Reversed ids are the board turned by 180 degrees about its normal (the 9 x 6
+// grid is symmetric): from a start near the true pose no local fit reaches
+// the turned one, and the view is rejected; from the turned pose it fits, and
+// rightly so, as nothing in the corners tells the two apart.
+TEST_F(RobustFitViewsTest, ReversedIdsAreRejectedFromTheTruePoseButFitFromTheTurnedOne) {
+  constexpr double kPi = 3.14159265358979323846;
+  views_ = make_views(typed_camera<conica::EUCM<double>>(cam_.truth), cam_.width, cam_.height, 6, 85, 0.3);
+  for (auto& o : views_.observations) {
+    if (o.frame == 2) o.point = kBoardCols * kBoardRows - 1 - o.point;
+  }
+  Problem p = problem();
+  const RobustFit rejected = conica::calib::robust_fit(p, robust_options());
+  EXPECT_NE(rejected.view_rejected[2].find("pose fit failed"), std::string::npos) << rejected.view_rejected[2];
+  const Pose turn = conica::make_pose(Eigen::Quaterniond(Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitZ())),
+                                      Eigen::Vector3d((kBoardCols - 1) * kSquare, (kBoardRows - 1) * kSquare, 0));
+  p.T_rig_target[2] = conica::compose(*p.T_rig_target[2], turn);
+  const RobustFit fitted = conica::calib::robust_fit(p, robust_options());
+  EXPECT_EQ(fitted.view_rejected[2], "");
+  for (std::size_t k = 0; k < fitted.status.size(); ++k) {
+    if (views_.observations[k].frame == 2) EXPECT_NE(fitted.status[k], PointStatus::kViewRejected) << k;
+  }
+  EXPECT_LE(std::count(fitted.status.begin(), fitted.status.end(), PointStatus::kOutlier),
+            static_cast<long>(0.01 * fitted.status.size()));
+}
+
 // Views without a pose take no part (their corners are kViewRejected): two
 // posed views are too few before any solve.
 TEST_F(RobustFitViewsTest, FewerThanThreePosedViewsFailTheCalibration) {
