@@ -3,7 +3,7 @@
 // from the model core:
 //
 //   d r / d alpha = d_uv_d_params,
-//   d r / d pose  = d_uv_d_X * d X_cam / d pose   (pose.hpp; eq. 50 for EUCM).
+//   d r / d pose  = d_uv_d_X * d X_cam / d pose   (transforms.hpp; eq. 50 for EUCM).
 //
 // Parameter blocks: the intrinsics (Camera::kNumParams, the model's order)
 // and the pose block T_cam_target (7, transforms.hpp); RigCornerCost puts the

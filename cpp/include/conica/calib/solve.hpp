@@ -9,8 +9,8 @@
 //   * poses on SO(3) x R^3 (QuaternionManifold x EuclideanManifold<3>),
 //     intrinsics on a SubsetManifold holding the fixed ones, within the
 //     model's kLowerBounds / kUpperBounds;
-//   * DENSE_SCHUR for one camera (the poses are eliminated and the reduced
-//     system is only N x N; benchmarks/bench_solver.py), SPARSE_SCHUR for rigs;
+//   * DENSE_SCHUR: the view poses are eliminated and the reduced system holds
+//     only the intrinsics and extrinsics (benchmarks/bench_solver.py);
 //   * then each camera's covariance of its intrinsics, (J^T J)^-1 scaled by
 //     the residual variance sigma^2 = 2 cost / (2 M - dof), M the observations
 //     used and dof the free parameters; fixed ones get zero rows and columns.
