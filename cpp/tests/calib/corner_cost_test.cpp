@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -225,7 +226,10 @@ TYPED_TEST(CornerCostTest, RigCostAgreesWithTheComposedPose) {
     const double* rig_parameters[] = {this->camera_.start.data(), cam_rig.data(), rig_target.data()};
     const double* parameters[] = {this->camera_.start.data(), composed.data()};
     Eigen::Vector2d r_rig, r;
-    Eigen::Matrix<double, 2, N, Eigen::RowMajor> dp_rig, dp;
+    // NaN until written: an element that Evaluate leaves unwritten fails the comparison.
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    Eigen::Matrix<double, 2, N, Eigen::RowMajor> dp_rig = Eigen::Matrix<double, 2, N, Eigen::RowMajor>::Constant(nan);
+    Eigen::Matrix<double, 2, N, Eigen::RowMajor> dp = dp_rig;
     double* jac_rig[] = {dp_rig.data(), nullptr, nullptr};
     double* jac[] = {dp.data(), nullptr};
     ASSERT_TRUE(RigCornerCost<Camera>(X, o.uv).Evaluate(rig_parameters, r_rig.data(), jac_rig));

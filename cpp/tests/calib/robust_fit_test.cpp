@@ -212,7 +212,9 @@ TEST_F(RobustFitViewsTest, ReversedIdsAreRejectedFromTheTruePoseButFitFromTheTur
   const RobustFit fitted = conica::calib::robust_fit(p, robust_options());
   EXPECT_EQ(fitted.view_rejected[2], "");
   for (std::size_t k = 0; k < fitted.status.size(); ++k) {
-    if (views_.observations[k].frame == 2) EXPECT_NE(fitted.status[k], PointStatus::kViewRejected) << k;
+    if (views_.observations[k].frame == 2) {
+      EXPECT_NE(fitted.status[k], PointStatus::kViewRejected) << k;
+    }
   }
   EXPECT_LE(std::count(fitted.status.begin(), fitted.status.end(), PointStatus::kOutlier),
             static_cast<long>(0.01 * fitted.status.size()));

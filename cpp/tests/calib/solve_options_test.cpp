@@ -121,7 +121,9 @@ TEST_F(SolveOptionsTest, AViewWithoutUsedObservationsKeepsItsPose) {
   EXPECT_LT(rotation_distance(*r.T_rig_target[4], exact_.poses[4]), 1e-6);
   for (std::size_t k = 0; k < use.size(); ++k) {
     ASSERT_TRUE(r.residuals[k].allFinite()) << k;
-    if (exact_.observations[k].frame == 3) EXPECT_GT(r.residuals[k].norm(), 1.0);  // at the perturbed pose
+    if (exact_.observations[k].frame == 3) {
+      EXPECT_GT(r.residuals[k].norm(), 1.0);  // at the perturbed pose
+    }
   }
   const std::vector<double> params = params_of(r.cameras[0]);
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(params[i], cam_.truth[i], kParamRelTolerance * cam_.truth[i]);

@@ -140,8 +140,12 @@ TEST_F(RigTest, TheDataHaveFramesSeenByOneAndByBothCameras) {
   int both = 0;
   for (int f = 0; f < views_.num_frames; ++f) {
     const int n0 = count(views_, 0, f), n1 = count(views_, 1, f);
-    if (f == 0 || f == 2) EXPECT_TRUE(n0 == 54 && n1 == 0) << f;
-    if (f == 1 || f == 3) EXPECT_TRUE(n0 == 0 && n1 == 54) << f;
+    if (f == 0 || f == 2) {
+      EXPECT_TRUE(n0 == 54 && n1 == 0) << f;
+    }
+    if (f == 1 || f == 3) {
+      EXPECT_TRUE(n0 == 0 && n1 == 54) << f;
+    }
     both += n0 == 54 && n1 == 54;
   }
   EXPECT_GE(both, 6);
