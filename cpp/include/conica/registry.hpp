@@ -29,6 +29,7 @@
 
 #include "conica/models/double_sphere.hpp"
 #include "conica/models/eucm.hpp"
+#include "conica/models/fov.hpp"
 #include "conica/models/kannala_brandt.hpp"
 #include "conica/models/pinhole.hpp"
 #include "conica/models/ucm.hpp"
@@ -65,7 +66,8 @@ using Models = ModelList<            //
     Entry<UCMD, 3>,                  //
     Entry<DoubleSphere, 4>,          //
     Entry<KannalaBrandt4, 5>,        //
-    Entry<Pinhole, 6>>;
+    Entry<Pinhole, 6>,               //
+    Entry<FOV, 7>>;
 
 /// The same model on another scalar: WithScalar<EUCM<double>, ceres::Jet<...>>
 /// is EUCM<ceres::Jet<...>>.
