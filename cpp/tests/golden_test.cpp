@@ -60,5 +60,40 @@ TEST(Golden, KannalaBrandtSeriesMatchesTheClosedFormNearTheAxis) {
   }
 }
 
+// FOV takes Taylor series near the axis: atan(t) / t where c r / z is below
+// 1e-2 (projection) and sinc and cos where phi = w |m| is below 1e-2
+// (unprojection). The closed forms d = atan2(c r, z) / w and
+// theta = atan2(sin phi, c cos phi) have no cancellation for small r and phi,
+// so they are references good to a few ulp on both sides of the switches;
+// the series must match them to that, not just to 1e-9 px.
+TEST(Golden, FovSeriesMatchTheClosedFormsNearTheAxis) {
+  constexpr double kRelative = 1e-13;  // of the distance from the principal point, or of theta
+  const std::vector<double> p = {379.045, 379.008, 505.512, 509.969, 0.9259487501905697};
+  conica::FOV<double>::Params params;
+  for (int i = 0; i < 5; ++i) params[i] = p[i];
+  const conica::FOV<double> cam(params);
+  const double w = p[4], c = 2 * std::tan(w / 2);
+  for (double t : {1e-4, 1e-3, 5e-3, 1e-2 * (1 - 1e-9), 1e-2 * (1 + 1e-9), 2e-2}) {
+    const Vec3d X(0.6 * t / c, -0.8 * t / c, 1.0);  // c r / z = t
+    const double r = std::hypot(X.x(), X.y()), d = std::atan2(c * r, X.z()) / w;
+    const Vec2d expected(p[0] * d * X.x() / r + p[2], p[1] * d * X.y() / r + p[3]);
+    Vec2d uv;
+    ASSERT_TRUE(cam.project(X, uv));
+    EXPECT_LE((uv - expected).norm(), kRelative * (expected - Vec2d(p[2], p[3])).norm())
+        << "c r/z=" << t << " uv=" << str(uv) << " expected=" << str(expected);
+
+    // The pixel whose m (as the model computes it from the pixel) has phi = w |m| = t.
+    const Vec2d pixel(p[0] * 0.6 * t / w + p[2], p[1] * -0.8 * t / w + p[3]);
+    const Vec2d m((pixel.x() - p[2]) / p[0], (pixel.y() - p[3]) / p[1]);
+    const double phi = w * m.norm(), theta = std::atan2(std::sin(phi), c * std::cos(phi));
+    const Vec3d expected_ray(std::sin(theta) * m.x() / m.norm(), std::sin(theta) * m.y() / m.norm(),
+                             std::cos(theta));
+    Vec3d ray;
+    ASSERT_TRUE(cam.unproject(pixel, ray));
+    EXPECT_LE(angle_between(ray, expected_ray), kRelative * theta)
+        << "phi=" << phi << " ray=" << str(ray) << " expected=" << str(expected_ray);
+  }
+}
+
 }  // namespace
 }  // namespace conica_test
