@@ -7,8 +7,8 @@ appears here as a class of the same name (``MODELS`` lists them: :class:`EUCM`,
 bounds, the neutral shape a fit starts from, the parameters a calibration
 holds fixed by default, the largest ray angle a fit uses, and how to seed a
 fit from a solved EUCM camera. The batch work runs in C++; this module only
-checks shapes, allocates the outputs and reshapes them. Conventions (pixel centres, axes,
-parameter order, Jacobian layout) are in ``docs/conventions.md``.
+checks shapes, allocates the outputs and reshapes them. Conventions (pixel
+centres, axes, parameter order, Jacobian layout) are in ``docs/conventions.md``.
 
 Example
 -------

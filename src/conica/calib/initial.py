@@ -134,9 +134,10 @@ def _sample_rays(max_angle: float, n_angles: int = 40, n_azimuths: int = 16) -> 
 def fit_model(model: str, source: CameraModel, max_angle: float, fixed: Sequence[str] = (),
               iterations: int = 100) -> CameraModel:
     """The camera of ``model`` whose pixels best match ``source``'s (least
-    squares) on rays up to ``max_angle`` radians from the axis (capped for
-    the pinhole), by Levenberg-Marquardt within the model's bounds from the
-    start of the module text; ``fixed`` parameters keep their start."""
+    squares) on rays up to ``max_angle`` radians from the axis (at most the
+    model's ``max_fit_angle``), by Levenberg-Marquardt within the model's
+    bounds from the start of the module text; ``fixed`` parameters keep their
+    start."""
     cls = MODELS[model]
     rays = _sample_rays(min(max_angle, cls.max_fit_angle))
     target_uv, ok = source.project(rays)
