@@ -26,3 +26,10 @@ add_subdirectory(geometry)
 # The iterative unprojections (ucmd, pinhole, kb4) where their solvers change
 # strategy: far out, next to the fold, with Jet parameters.
 target_sources(conica_model_tests PRIVATE iterative_unproject_test.cpp)
+
+# The batch API (conica/batch.hpp) against the scalar models, per instruction
+# set: its own small executable, no Ceres.
+add_executable(conica_batch_tests batch_test.cpp)
+target_link_libraries(conica_batch_tests PRIVATE conica::conica conica_test_fixtures GTest::gtest_main)
+target_compile_options(conica_batch_tests PRIVATE ${CONICA_WARNINGS})
+gtest_discover_tests(conica_batch_tests DISCOVERY_TIMEOUT 60)

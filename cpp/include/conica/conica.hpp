@@ -2,4 +2,5 @@
 #pragma once
 
 #include "conica/analysis/eucm_surface.hpp"
+#include "conica/batch.hpp"
 #include "conica/registry.hpp"

@@ -1,0 +1,95 @@
+// conica/batch/dispatch.hpp — one model's batch rows by the vector kernels
+// of an instruction set (avx512.hpp, avx2.hpp, neon.hpp) where the model has
+// them, and by its scalar project / unproject for the rest.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <type_traits>
+
+#include "conica/batch/avx2.hpp"
+#include "conica/batch/avx512.hpp"
+#include "conica/batch/isa.hpp"
+#include "conica/batch/neon.hpp"
+#include "conica/models/double_sphere.hpp"
+#include "conica/models/eucm.hpp"
+#include "conica/models/ucm.hpp"
+#include "conica/types.hpp"
+
+namespace conica::batch_detail {
+
+/// Whether kernels.inc has vector kernels of Camera (the closed-form models);
+/// every other model runs its scalar code on every row.
+template <typename Camera>
+inline constexpr bool kHasKernels = std::is_same_v<Camera, EUCM<double>> || std::is_same_v<Camera, UCM<double>> ||
+                                    std::is_same_v<Camera, DoubleSphere<double>>;
+
+/// How many leading rows of X (n x 3) the kernel of `isa` projected (0 where
+/// the model or the ISA has none).
+template <typename Camera>
+std::size_t project_vector(BatchIsa isa, const Camera& camera, const double* X, std::size_t n, double* uv,
+                           bool* valid) {
+  if constexpr (kHasKernels<Camera>) {
+    switch (isa) {
+#if defined(CONICA_BATCH_X86)
+      case BatchIsa::avx512:
+        return avx512::project(camera, X, n, uv, valid);
+      case BatchIsa::avx2:
+        return avx2::project(camera, X, n, uv, valid);
+#endif
+#if defined(CONICA_BATCH_NEON)
+      case BatchIsa::neon:
+        return neon::project(camera, X, n, uv, valid);
+#endif
+      default:
+        break;
+    }
+  }
+  return 0;
+}
+
+/// How many leading rows of uv (n x 2) the kernel of `isa` unprojected.
+template <typename Camera>
+std::size_t unproject_vector(BatchIsa isa, const Camera& camera, const double* uv, std::size_t n, double* rays,
+                             bool* valid) {
+  if constexpr (kHasKernels<Camera>) {
+    switch (isa) {
+#if defined(CONICA_BATCH_X86)
+      case BatchIsa::avx512:
+        return avx512::unproject(camera, uv, n, rays, valid);
+      case BatchIsa::avx2:
+        return avx2::unproject(camera, uv, n, rays, valid);
+#endif
+#if defined(CONICA_BATCH_NEON)
+      case BatchIsa::neon:
+        return neon::unproject(camera, uv, n, rays, valid);
+#endif
+      default:
+        break;
+    }
+  }
+  return 0;
+}
+
+/// The scalar model's project over n rows.
+template <typename Camera>
+void project_scalar(const Camera& camera, const double* X, std::size_t n, double* uv, bool* valid) {
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec2<double> q;
+    valid[i] = camera.project(Eigen::Map<const Vec3<double>>(X + 3 * i), q);
+    uv[2 * i] = q[0];
+    uv[2 * i + 1] = q[1];
+  }
+}
+
+/// The scalar model's unproject over n rows.
+template <typename Camera>
+void unproject_scalar(const Camera& camera, const double* uv, std::size_t n, double* rays, bool* valid) {
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3<double> r;
+    valid[i] = camera.unproject(Eigen::Map<const Vec2<double>>(uv + 2 * i), r);
+    Eigen::Map<Vec3<double>>(rays + 3 * i) = r;
+  }
+}
+
+}  // namespace conica::batch_detail

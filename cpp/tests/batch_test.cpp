@@ -1,0 +1,242 @@
+// The batch API (conica/batch.hpp) against the scalar model, for every
+// registered model and every instruction set this CPU has (issue 16): the
+// valid flags equal, the pixels and rays bit for bit (NaN where invalid, as
+// the scalar model writes them), on random points and pixels and on the edge
+// cases (NaN, +-inf, the origin, the optical axis, points behind, overflow,
+// the fold and the unprojection's boundary radius), at lengths that are not
+// multiples of any lane count, and on a batch large enough to be split
+// across threads. The expected values are the scalar model's own project and
+// unproject, row by row: the kernels must reproduce exactly those.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "test_support.hpp"
+
+namespace conica_test {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr std::size_t kRandomRows = 1003;
+constexpr std::size_t kThreadedRows = 70001;  // past 2 x kRowsPerThreadMin: split on two or more cores
+
+/// Both NaN, or the same bits (so +0 and -0 differ).
+bool same(double a, double b) { return (std::isnan(a) && std::isnan(b)) || std::memcmp(&a, &b, sizeof a) == 0; }
+
+/// Restores the instruction set in use when it goes out of scope.
+struct IsaGuard {
+  conica::BatchIsa saved = conica::batch_isa();
+  ~IsaGuard() { conica::set_batch_isa(saved); }
+};
+
+/// The pixel at normalised radius^2 r2 on the diagonal, for the models whose
+/// unprojection ends at a radius (EUCM alpha > 0.5: eq. 39; DS alpha > 0.5;
+/// UCM xi > 1): that radius and just inside and outside it.
+template <typename Model>
+std::vector<double> boundary_radii2(const Model& cam) {
+  const auto& p = cam.params();
+  if constexpr (std::is_same_v<Model, conica::EUCM<double>>) {
+    if (p[4] > 0.5) return {1 / ((2 * p[4] - 1) * p[5])};
+  } else if constexpr (std::is_same_v<Model, conica::DoubleSphere<double>>) {
+    if (p[5] > 0.5) return {1 / (2 * p[5] - 1)};
+  } else if constexpr (std::is_same_v<Model, conica::UCM<double>>) {
+    if (p[4] > 1) return {1 / (p[4] * p[4] - 1)};
+  }
+  return {};
+}
+
+/// Pixels: the principal point, non-finite pixels, pixels at and around the
+/// boundary radius, far outside the image, then random over and past it.
+template <typename Model>
+std::vector<double> test_pixels(const Model& cam, const Sample& s, std::mt19937_64& rng) {
+  const auto& p = cam.params();
+  const double u0 = p[2], v0 = p[3];
+  std::vector<double> uv = {u0,   v0, kNaN,  v0,   u0,   kNaN,  kInf,  v0,     -kInf,  v0,        u0,
+                            kInf, u0, -kInf, kNaN, kNaN, 1e300, 1e300, -1e300, 1e-300, u0 + 1e-9, v0};
+  for (double r2 : boundary_radii2(cam)) {
+    for (double scale : {1 - 1e-12, 1 - 1e-16, 1.0, 1 + 1e-16, 1 + 1e-12}) {
+      const double r = std::sqrt(r2 * scale / 2);
+      uv.insert(uv.end(), {u0 + p[0] * r, v0 + p[1] * r, u0 - p[0] * r * std::sqrt(2.0), v0});
+    }
+  }
+  std::uniform_real_distribution<double> u(-s.width, 2.0 * s.width), v(-s.height, 2.0 * s.height);
+  while (uv.size() < 2 * kRandomRows) uv.insert(uv.end(), {u(rng), v(rng)});
+  return uv;
+}
+
+/// Points: the origin, the optical axis both ways, points behind and to the
+/// side, non-finite and overflowing points, the rays of the boundary pixels
+/// (the fold) and points just either side of them, then random directions
+/// over the whole sphere at random depths.
+template <typename Model>
+std::vector<double> test_points(const Model& cam, const std::vector<double>& pixels, std::mt19937_64& rng) {
+  std::vector<double> X = {0, 0, 0,     0,     0,     1,     0,      0, -1,     0,    0,    1e-300, 1,     0,
+                           0, 0, -1,    0,     1,     1,     -1,     0, 0,      kInf, 0,    0,      -kInf, kInf,
+                           0, 1, -kInf, 0,     1,     0,     kInf,   1, kNaN,   0,    1,    0,      kNaN,  1,
+                           0, 0, kNaN,  1e300, 1e300, 1e300, 1e-310, 0, 1e-310, kInf, kInf, kInf};
+  for (std::size_t i = 0; i < 2 * 24; i += 2) {  // the rays of the first pixels: boundary and edge cases
+    Vec3d ray;
+    cam.unproject(Vec2d(pixels[i], pixels[i + 1]), ray);
+    for (double dz : {-1e-12, 0.0, 1e-12}) X.insert(X.end(), {ray[0], ray[1], ray[2] + dz});
+  }
+  std::uniform_real_distribution<double> log_depth(-3, 3);
+  while (X.size() < 3 * kRandomRows) {
+    const Vec3d d = random_direction(rng) * std::pow(10.0, log_depth(rng));
+    X.insert(X.end(), {d[0], d[1], d[2]});
+  }
+  return X;
+}
+
+/// The batch call's outputs equal the scalar model's, row by row, on the first n rows.
+template <typename Model>
+void expect_project_matches(const Model& cam, const std::vector<double>& X, std::size_t n, const std::string& what) {
+  std::vector<double> uv(2 * n, -1.0);
+  std::unique_ptr<bool[]> valid(new bool[n + 1]);
+  conica::project_batch(cam, X.data(), n, uv.data(), valid.get());
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec2d q;
+    const bool ok = cam.project(Vec3d(X[3 * i], X[3 * i + 1], X[3 * i + 2]), q);
+    ASSERT_EQ(valid[i], ok) << what << " row " << i << " X=" << X[3 * i] << "," << X[3 * i + 1] << "," << X[3 * i + 2];
+    ASSERT_TRUE(same(uv[2 * i], q[0]) && same(uv[2 * i + 1], q[1]))
+        << what << " row " << i << " batch " << uv[2 * i] << "," << uv[2 * i + 1] << " scalar " << str(q);
+    if (!ok) {
+      ASSERT_TRUE(std::isnan(uv[2 * i]) && std::isnan(uv[2 * i + 1])) << what << " row " << i;
+    }
+  }
+}
+
+template <typename Model>
+void expect_unproject_matches(const Model& cam, const std::vector<double>& uv, std::size_t n, const std::string& what) {
+  std::vector<double> rays(3 * n, -1.0);
+  std::unique_ptr<bool[]> valid(new bool[n + 1]);
+  conica::unproject_batch(cam, uv.data(), n, rays.data(), valid.get());
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3d r;
+    const bool ok = cam.unproject(Vec2d(uv[2 * i], uv[2 * i + 1]), r);
+    ASSERT_EQ(valid[i], ok) << what << " row " << i << " uv=" << uv[2 * i] << "," << uv[2 * i + 1];
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_TRUE(same(rays[3 * i + k], r[k]))
+          << what << " row " << i << " coordinate " << k << " batch " << rays[3 * i + k] << " scalar " << r[k];
+    }
+    if (!ok) {
+      ASSERT_TRUE(std::isnan(rays[3 * i]) && std::isnan(rays[3 * i + 2])) << what << " row " << i;
+    }
+  }
+}
+
+template <typename Model>
+class BatchApi : public ::testing::Test {};
+TYPED_TEST_SUITE(BatchApi, ModelTypes, ModelName);
+
+TYPED_TEST(BatchApi, EveryInstructionSetGivesTheScalarModelBitForBit) {
+  using Model = TypeParam;
+  const IsaGuard guard;
+  for (conica::BatchIsa isa : conica::available_batch_isas()) {
+    conica::set_batch_isa(isa);
+    for (const Sample& s : SamplesOf<Model>::get()) {
+      const Model cam = make_model<Model>(s);
+      std::mt19937_64 rng(kSeed);
+      const std::vector<double> uv = test_pixels(cam, s, rng);
+      const std::vector<double> X = test_points(cam, uv, rng);
+      const std::string what = std::string(conica::to_string(isa)) + " " + s.name;
+      for (std::size_t n :
+           {std::size_t(0), std::size_t(1), std::size_t(7), std::size_t(9), std::size_t(17), kRandomRows}) {
+        expect_project_matches(cam, X, n, what + " n=" + std::to_string(n));
+        expect_unproject_matches(cam, uv, n, what + " n=" + std::to_string(n));
+      }
+      // Shifted by one row, so that every edge case falls in another lane.
+      const std::vector<double> X1(X.begin() + 3, X.end()), uv1(uv.begin() + 2, uv.end());
+      expect_project_matches(cam, X1, kRandomRows - 1, what + " shifted");
+      expect_unproject_matches(cam, uv1, kRandomRows - 1, what + " shifted");
+    }
+  }
+}
+
+TYPED_TEST(BatchApi, ALargeBatchSplitAcrossThreadsGivesTheScalarModel) {
+  using Model = TypeParam;
+  const IsaGuard guard;
+  const Sample s = SamplesOf<Model>::get().front();
+  const Model cam = make_model<Model>(s);
+  std::mt19937_64 rng(kSeed);
+  std::vector<double> uv = test_pixels(cam, s, rng), X = test_points(cam, uv, rng);
+  std::uniform_real_distribution<double> u(0, s.width), v(0, s.height);  // in the image: the iterative ones stay quick
+  while (uv.size() < 2 * kThreadedRows) uv.insert(uv.end(), {u(rng), v(rng)});
+  while (X.size() < 3 * kThreadedRows) {
+    const Vec3d d = random_direction(rng);
+    X.insert(X.end(), {d[0], d[1], d[2]});
+  }
+  for (conica::BatchIsa isa : conica::available_batch_isas()) {
+    conica::set_batch_isa(isa);
+    expect_project_matches(cam, X, kThreadedRows, conica::to_string(isa));
+    expect_unproject_matches(cam, uv, kThreadedRows, conica::to_string(isa));
+  }
+}
+
+TEST(BatchAnyCamera, VisitsTheModelItHolds) {
+  const conica::AnyCamera<double> any = conica::make_camera("ucm", {300, 300, 320, 240, 0.9});
+  const conica::UCM<double>& ucm = std::get<conica::UCM<double>>(any);
+  const std::vector<double> X = {0.1, -0.2, 1.0, 0, 0, -1, 3, 0, 0.5};
+  std::vector<double> uv(6);
+  bool valid[3];
+  conica::project_batch(any, X.data(), 3, uv.data(), valid);
+  for (int i = 0; i < 3; ++i) {
+    Vec2d q;
+    EXPECT_EQ(valid[i], ucm.project(Vec3d(X[3 * i], X[3 * i + 1], X[3 * i + 2]), q));
+    EXPECT_TRUE(same(uv[2 * i], q[0]) && same(uv[2 * i + 1], q[1])) << i;
+  }
+  std::vector<double> rays(9);
+  conica::unproject_batch(any, uv.data(), 3, rays.data(), valid);
+  EXPECT_TRUE(valid[0] && !valid[1] && valid[2]);
+}
+
+TEST(BatchIsaSwitch, NamesRoundTripAndUnknownNamesAreRejected) {
+  for (conica::BatchIsa isa :
+       {conica::BatchIsa::scalar, conica::BatchIsa::avx2, conica::BatchIsa::avx512, conica::BatchIsa::neon}) {
+    EXPECT_EQ(conica::batch_isa_from_string(conica::to_string(isa)), isa);
+  }
+  EXPECT_THROW(conica::batch_isa_from_string("sse9"), std::invalid_argument);
+  EXPECT_EQ(conica::available_batch_isas().front(), conica::BatchIsa::scalar);
+}
+
+TEST(BatchIsaSwitch, AnUnavailableIsaIsRefusedAndTheCurrentOneKept) {
+  const IsaGuard guard;
+  const conica::BatchIsa before = conica::batch_isa();
+#if defined(CONICA_BATCH_X86)
+  EXPECT_THROW(conica::set_batch_isa(conica::BatchIsa::neon), std::invalid_argument);
+#else
+  EXPECT_THROW(conica::set_batch_isa(conica::BatchIsa::avx512), std::invalid_argument);
+#endif
+  EXPECT_EQ(conica::batch_isa(), before);
+}
+
+TEST(BatchIsaSwitch, TheEnvironmentVariableCapsTheDefault) {
+  const char* saved = std::getenv("CONICA_SIMD");
+  const std::string restore = saved ? saved : "";
+  setenv("CONICA_SIMD", "scalar", 1);
+  EXPECT_EQ(conica::batch_detail::default_batch_isa(), conica::BatchIsa::scalar);
+#if defined(CONICA_BATCH_X86)
+  if (conica::batch_isa_available(conica::BatchIsa::avx2)) {
+    setenv("CONICA_SIMD", "avx2", 1);
+    EXPECT_EQ(conica::batch_detail::default_batch_isa(), conica::BatchIsa::avx2);
+  }
+  setenv("CONICA_SIMD", "avx512", 1);
+  EXPECT_EQ(conica::batch_detail::default_batch_isa(), conica::available_batch_isas().back());
+#endif
+  setenv("CONICA_SIMD", "fast", 1);
+  EXPECT_THROW(conica::batch_detail::default_batch_isa(), std::invalid_argument);
+  if (saved) {
+    setenv("CONICA_SIMD", restore.c_str(), 1);
+  } else {
+    unsetenv("CONICA_SIMD");
+  }
+}
+
+}  // namespace
+}  // namespace conica_test
