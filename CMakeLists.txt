@@ -8,6 +8,8 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# The batch calls (conica/batch.hpp) split large batches across std::threads.
+find_package(Threads REQUIRED)
 
 # Our own code compiles without warnings: every target of this project adds
 # CONICA_WARNINGS (third-party headers come in as system includes).
@@ -24,7 +26,7 @@ set_target_properties(conica PROPERTIES EXPORT_NAME core)
 target_include_directories(conica INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(conica INTERFACE Eigen3::Eigen)
+target_link_libraries(conica INTERFACE Eigen3::Eigen Threads::Threads)
 
 # The calibration solver on Ceres: a compiled library, so that the core above
 # stays header-only and free of Ceres.
@@ -39,23 +41,6 @@ add_library(conica::calib ALIAS conica_calib)
 target_link_libraries(conica_calib PUBLIC conica Ceres::ceres)
 target_compile_options(conica_calib PRIVATE ${CONICA_WARNINGS})
 set_target_properties(conica_calib PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME calib)
-
-# The binding's AVX-512 EUCM batch kernels (cpp/python/eucm_avx512.hpp), for
-# the Python module and the benchmarks that time its loops. Chosen at run time
-# by CPU; where the compiler has no AVX-512 they compile to "not available".
-include(CheckCXXCompilerFlag)
-check_cxx_compiler_flag("-mavx512f -mfma -mbmi2" CONICA_HAVE_AVX512)
-add_library(conica_eucm_avx512 STATIC cpp/python/eucm_avx512.cpp)
-target_link_libraries(conica_eucm_avx512 PUBLIC conica)
-target_compile_options(conica_eucm_avx512 PRIVATE ${CONICA_WARNINGS})
-set_target_properties(conica_eucm_avx512 PROPERTIES POSITION_INDEPENDENT_CODE ON)
-if(CONICA_HAVE_AVX512)
-  # -ffp-contract=off: no fused multiply-adds, so the kernels round as the scalar model does.
-  # -Wno-maybe-uninitialized: GCC 12 warns inside its own avx512fintrin.h (the
-  # deliberately undefined source of _mm512_undefined_pd, inlined here).
-  target_compile_options(conica_eucm_avx512 PRIVATE -mavx512f -mfma -mbmi2 -ffp-contract=off
-    $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
-endif()
 
 # `cmake --install`: the headers, the solver library and the package files of
 # find_package(conica) (cmake/conicaConfig.cmake.in). Not in the wheel build,
@@ -74,8 +59,7 @@ if(SKBUILD)
   # halves batch throughput (measured: EUCM unproject 48 -> 12 ns/point).
   nanobind_add_module(_core NB_STATIC NOMINSIZE cpp/python/module.cpp cpp/python/calib_bindings.cpp
     cpp/python/geometry_bindings.cpp)
-  find_package(Threads REQUIRED)
-  target_link_libraries(_core PRIVATE conica conica_calib conica_eucm_avx512 Threads::Threads)
+  target_link_libraries(_core PRIVATE conica conica_calib)
   target_compile_options(_core PRIVATE ${CONICA_WARNINGS})
   install(TARGETS _core LIBRARY DESTINATION conica)
 endif()

@@ -15,10 +15,8 @@ string(STRIP "${_conica_bench_flags}" _conica_bench_flags)
 
 function(conica_add_model_benchmark target extra_flags)
   add_executable(${target} bench_models.cpp)
-  target_link_libraries(${target} PRIVATE conica::conica conica_eucm_avx512 conica_test_fixtures benchmark::benchmark
+  target_link_libraries(${target} PRIVATE conica::conica conica_test_fixtures benchmark::benchmark
                         Threads::Threads)
-  # The binding's batch loops (cpp/python/batch_loops.hpp), timed as Python calls them.
-  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/cpp/python)
   target_compile_options(${target} PRIVATE ${extra_flags} ${CONICA_WARNINGS})
   string(STRIP "${_conica_bench_flags} ${extra_flags}" _reported)
   # The flags the binary reports in its benchmark context (run_models.py prints them).

@@ -1,6 +1,6 @@
 // conica._core — the nanobind extension. Every registered model becomes a
 // class with batch project / unproject over contiguous float64 arrays; the
-// loops run in C++ without the GIL. The Python package (src/conica/models.py)
+// loops (conica/batch.hpp) run in C++ without the GIL. The Python package (src/conica/models.py)
 // gives these classes their user-facing shape checks and keyword constructors.
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
@@ -8,25 +8,25 @@
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "batch_arrays.hpp"
-#include "batch_loops.hpp"
 #include "conica/conica.hpp"
 
 namespace nb = nanobind;
 using conica::Mat23;
 using conica::Mat2N;
 using conica::Mat32;
+using conica::parallel_rows;
 using conica::Vec2;
 using conica::Vec3;
 using conica_python::Out2;
 using conica_python::Out3;
 using conica_python::OutMask;
-using conica_python::parallel_rows;
 using conica_python::Pixels;
 using conica_python::Points3;
 using conica_python::require_rows;
@@ -123,7 +123,7 @@ void bind_model(nb::module_& m, int id) {
         require_rows("uv", uv.shape(0), n);
         require_rows("valid", valid.shape(0), n);
         nb::gil_scoped_release release;
-        conica_python::project_rows(c, X.data(), n, uv.data(), valid.data());
+        conica::project_batch(c, X.data(), n, uv.data(), valid.data());
       },
       nb::arg("X"), nb::arg("uv"), nb::arg("valid"));
 
@@ -167,7 +167,7 @@ void bind_model(nb::module_& m, int id) {
         require_rows("rays", rays.shape(0), n);
         require_rows("valid", valid.shape(0), n);
         nb::gil_scoped_release release;
-        conica_python::unproject_rows(c, uv.data(), n, rays.data(), valid.data());
+        conica::unproject_batch(c, uv.data(), n, rays.data(), valid.data());
       },
       nb::arg("uv"), nb::arg("rays"), nb::arg("valid"));
 
@@ -212,6 +212,31 @@ NB_MODULE(_core, m) {
     registry.append(m.attr(Camera::kClassName));
   });
   m.attr("models") = registry;
+
+  m.def(
+      "set_batch_isa",
+      [](const std::string& name) {
+        try {
+          conica::set_batch_isa(conica::batch_isa_from_string(name));
+        } catch (const std::invalid_argument& e) {
+          throw nb::value_error(e.what());
+        }
+      },
+      nb::arg("isa"),
+      "Makes every later batch project / unproject use the instruction set 'scalar', 'avx2', 'avx512' or 'neon' "
+      "(process-wide; ValueError where this CPU lacks it). The default is the widest available, capped by the "
+      "environment variable CONICA_SIMD.");
+  m.def(
+      "batch_isa", [] { return std::string(conica::to_string(conica::batch_isa())); },
+      "The instruction set the batch calls use now.");
+  m.def(
+      "available_batch_isas",
+      [] {
+        std::vector<std::string> names;
+        for (conica::BatchIsa isa : conica::available_batch_isas()) names.emplace_back(conica::to_string(isa));
+        return names;
+      },
+      "The instruction sets this CPU and build have, narrowest first.");
 
   m.def(
       "eucm_conic_type", [](double alpha) { return std::string(conica::to_string(conica::eucm_conic_type(alpha))); },

@@ -311,6 +311,17 @@ class FOV:
 
 models: list = ...
 
+def set_batch_isa(isa: str) -> None:
+    """
+    Makes every later batch project / unproject use the instruction set 'scalar', 'avx2', 'avx512' or 'neon' (process-wide; ValueError where this CPU lacks it). The default is the widest available, capped by the environment variable CONICA_SIMD.
+    """
+
+def batch_isa() -> str:
+    """The instruction set the batch calls use now."""
+
+def available_batch_isas() -> list[str]:
+    """The instruction sets this CPU and build have, narrowest first."""
+
 def eucm_conic_type(alpha: float) -> str: ...
 
 def eucm_max_ray_angle(alpha: float, beta: float) -> float: ...

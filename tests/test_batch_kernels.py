@@ -1,0 +1,100 @@
+"""The batch calls run conica/batch.hpp: vector kernels (AVX-512, AVX2 or
+NEON, whichever this CPU has; EUCM, UCM and Double Sphere) and the scalar
+model for the rest. They must give the scalar model's results bit for bit:
+the calls with jacobians=True run the scalar model on every row, so the two
+are compared exactly, for every model and every instruction set available
+here (forced with conica._core.set_batch_isa), on batches that are not a
+multiple of any lane count, that mix valid, invalid and non-finite rows, and
+that are large enough to be split across threads."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from camera_samples import MODEL_FIXTURES, samples_of
+from sampling import plane_pixels, sphere_directions
+
+from conica import _core
+
+ISAS = _core.available_batch_isas()
+BATCH_SIZES = [1, 7, 9, 17, 1003, 70_001]  # below, at and past every lane count; past the threading threshold
+SAMPLES = [(model, sample_id) for model in MODEL_FIXTURES for sample_id in samples_of(model)]
+
+
+@pytest.fixture
+def restore_isa():
+    """The instruction set in use before the test, restored after it."""
+    before = _core.batch_isa()
+    yield
+    _core.set_batch_isa(before)
+
+
+def _mixed_points(n: int, rng: np.random.Generator) -> np.ndarray:
+    """Directions over the whole sphere (some behind every model's limit) at
+    random depths, with NaN, infinite and zero rows among them."""
+    X = sphere_directions(n) * rng.uniform(0.1, 100.0, size=(n, 1))
+    X[rng.random(n) < 0.02] = np.nan
+    X[rng.random(n) < 0.02, 0] = np.inf
+    X[rng.random(n) < 0.01] = 0.0
+    return np.ascontiguousarray(X)
+
+
+def _mixed_pixels(cam, n: int, rng: np.random.Generator) -> np.ndarray:
+    """Pixels over and past the image (past the unprojection's radius where a model has one), with NaN rows."""
+    width, height = cam.size
+    uv = np.column_stack([rng.uniform(-width, 2 * width, n), rng.uniform(-height, 2 * height, n)])
+    uv[: min(n, 64)] = plane_pixels(cam, azimuths=8)[: min(n, 64)]
+    uv[rng.random(n) < 0.02] = np.nan
+    return np.ascontiguousarray(uv)
+
+
+VECTORISED = ("eucm", "ucm", "ds")  # the models with vector kernels (conica/batch/kernels.inc)
+
+
+def _isas(model: str) -> list[str]:
+    """Every ISA for the vectorised models; the others run the same scalar loop under any, so the default only."""
+    return ISAS if model in VECTORISED else [_core.batch_isa()]
+
+
+def _sizes(model: str, sample_id: str) -> list[int]:
+    """Every size for a model's first sample; the threaded size once per model (it tests the split, not the camera)."""
+    return BATCH_SIZES if sample_id == next(iter(samples_of(model))) else BATCH_SIZES[:-1]
+
+
+@pytest.mark.parametrize("model, sample_id", SAMPLES)
+def test_batch_project_is_the_scalar_model_bit_for_bit(model, sample_id, restore_isa):
+    cam = samples_of(model)[sample_id].camera()
+    for isa, n in [(isa, n) for isa in _isas(model) for n in _sizes(model, sample_id)]:
+        _core.set_batch_isa(isa)
+        X = _mixed_points(n, np.random.default_rng(n))
+        uv, valid = cam.project(X)
+        uv_scalar, valid_scalar, _, _ = cam.project(X, jacobians=True)
+        assert np.array_equal(valid, valid_scalar), (isa, n)
+        assert np.array_equal(uv, uv_scalar, equal_nan=True), (isa, n)
+        assert np.isnan(uv[~valid]).all() and np.isfinite(uv[valid]).all()
+
+
+@pytest.mark.parametrize("model, sample_id", SAMPLES)
+def test_batch_unproject_is_the_scalar_model_bit_for_bit(model, sample_id, restore_isa):
+    cam = samples_of(model)[sample_id].camera()
+    for isa, n in [(isa, n) for isa in _isas(model) for n in _sizes(model, sample_id)]:
+        _core.set_batch_isa(isa)
+        uv = _mixed_pixels(cam, n, np.random.default_rng(n))
+        rays, valid = cam.unproject(uv)
+        rays_scalar, valid_scalar, _ = cam.unproject(uv, jacobians=True)
+        assert np.array_equal(valid, valid_scalar), (isa, n)
+        assert np.array_equal(rays, rays_scalar, equal_nan=True), (isa, n)
+        assert np.isnan(rays[~valid]).all() and np.isfinite(rays[valid]).all()
+
+
+def test_the_isa_switch_names_and_refuses(restore_isa):
+    assert ISAS[0] == "scalar"
+    assert _core.batch_isa() in ISAS
+    with pytest.raises(ValueError, match="not one of"):
+        _core.set_batch_isa("sse9")
+    unavailable = [name for name in ("avx2", "avx512", "neon") if name not in ISAS]
+    before = _core.batch_isa()
+    for name in unavailable:
+        with pytest.raises(ValueError, match="not available"):
+            _core.set_batch_isa(name)
+    assert _core.batch_isa() == before
