@@ -8,10 +8,14 @@
 // The counter ns_per_point is CPU time per point. benchmarks/run_models.py
 // runs this program and writes the numbers to docs/benchmarks.md.
 //
-// The large_* benchmarks run the binding's own loops (cpp/python/batch_loops.hpp,
-// threads included) over kLargeBatchSize points, the Python benchmark's batch
-// size, in wall time; memory_floor/* moves the same bytes with the same threads
-// and no arithmetic: what a call would cost if its arithmetic were free.
+// batch_OPERATION/ISA/MODEL runs the batch API (conica/batch.hpp) on one
+// thread over the same kBatchSize points with each instruction set this CPU
+// has, forced by conica::set_batch_isa. The large_* benchmarks run the batch
+// API as the binding calls it (threads included, the default ISA; for the
+// vectorised models also each narrower ISA, large_OPERATION/ISA/MODEL) over
+// kLargeBatchSize points, the Python benchmark's batch size, in wall time;
+// memory_floor/* moves the same bytes with the same threads and no
+// arithmetic: what a call would cost if its arithmetic were free.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
@@ -26,7 +30,6 @@
 #include <type_traits>
 #include <vector>
 
-#include "batch_loops.hpp"
 #include "conica/conica.hpp"
 #include "model_samples.hpp"
 
@@ -190,11 +193,13 @@ void bench_project_jacobians(benchmark::State& state, const Fixture<Camera>& f) 
   constexpr int N = Camera::kNumParams;
   std::vector<double> uv(2 * kBatchSize), d_uv_d_X(6 * kBatchSize), d_uv_d_params(2 * N * kBatchSize);
   std::vector<char> valid(kBatchSize);
+  // Declared outside the row loop, as the binding's loop does (and initialised:
+  // GCC 12 cannot see that project writes them for these valid points).
+  Mat23<double> dX = Mat23<double>::Zero();
+  Mat2N<double, N> dP = Mat2N<double, N>::Zero();
   for (auto _ : state) {
     for (int i = 0; i < kBatchSize; ++i) {
       Vec2<double> q;
-      Mat23<double> dX;
-      Mat2N<double, N> dP;
       valid[i] = f.camera.project(Eigen::Map<const Vec3<double>>(f.points.data() + 3 * i), q, &dX, &dP);
       Eigen::Map<Vec2<double>>(uv.data() + 2 * i) = q;
       Eigen::Map<Mat23<double>>(d_uv_d_X.data() + 6 * i) = dX;
@@ -226,27 +231,41 @@ void bench_unproject(benchmark::State& state, const Fixture<Camera>& f) {
   report_per_point(state);
 }
 
-/// The binding's project loop over a large batch (outputs reused, as numpy's
-/// allocator reuses freed memory of the same size).
+/// Runs the batch calls with `isa` while it lives, then the previous one again.
+struct WithIsa {
+  explicit WithIsa(conica::BatchIsa isa) { conica::set_batch_isa(isa); }
+  ~WithIsa() { conica::set_batch_isa(saved); }
+  WithIsa(const WithIsa&) = delete;
+  WithIsa& operator=(const WithIsa&) = delete;
+  conica::BatchIsa saved = conica::batch_isa();
+};
+
+/// project_batch over the points (outputs reused, as numpy's allocator reuses
+/// freed memory of the same size) with `isa`, on max_threads threads (0: every core).
 template <typename Camera>
-void bench_large_project(benchmark::State& state, const Fixture<Camera>& f) {
+void bench_batch_project(benchmark::State& state, const Fixture<Camera>& f, conica::BatchIsa isa,
+                         unsigned max_threads) {
+  const WithIsa with(isa);
   const size_t n = f.points.size() / 3;
   std::vector<double> uv(2 * n);
   std::unique_ptr<bool[]> valid(new bool[n]);
   for (auto _ : state) {
-    conica_python::project_rows(f.camera, f.points.data(), n, uv.data(), valid.get());
+    conica::project_batch(f.camera, f.points.data(), n, uv.data(), valid.get(), max_threads);
     benchmark::ClobberMemory();
   }
   report_per_point(state, int(n));
 }
 
+/// unproject_batch over the pixels, as bench_batch_project.
 template <typename Camera>
-void bench_large_unproject(benchmark::State& state, const Fixture<Camera>& f) {
+void bench_batch_unproject(benchmark::State& state, const Fixture<Camera>& f, conica::BatchIsa isa,
+                           unsigned max_threads) {
+  const WithIsa with(isa);
   const size_t n = f.pixels.size() / 2;
   std::vector<double> rays(3 * n);
   std::unique_ptr<bool[]> valid(new bool[n]);
   for (auto _ : state) {
-    conica_python::unproject_rows(f.camera, f.pixels.data(), n, rays.data(), valid.get());
+    conica::unproject_batch(f.camera, f.pixels.data(), n, rays.data(), valid.get(), max_threads);
     benchmark::ClobberMemory();
   }
   report_per_point(state, int(n));
@@ -263,7 +282,7 @@ void bench_memory_floor(benchmark::State& state, const std::vector<double>& inpu
   double* out = output.data();
   bool* flags = valid.get();
   for (auto _ : state) {
-    conica_python::parallel_rows(n, [&](size_t begin, size_t end) {
+    conica::parallel_rows(n, [&](size_t begin, size_t end) {
       for (size_t i = begin; i < end; ++i) {
         for (int k = 0; k < OUT; ++k) out[OUT * i + k] = in[IN * i + k % IN];
         flags[i] = in[IN * i + IN - 1] > 0;
@@ -286,9 +305,12 @@ void register_memory_floors(const std::shared_ptr<const Fixture<conica::EUCM<dou
   })->UseRealTime();
 }
 
-/// Registers OPERATION/MODEL for the three operations of one model, and
-/// large_project/MODEL, large_unproject/MODEL (and for EUCM the memory floors
-/// over its large batch).
+/// Registers OPERATION/MODEL for the three operations of one model (the
+/// scalar model's loop), batch_project/ISA/MODEL and batch_unproject/ISA/MODEL
+/// for every available ISA (one thread), large_project/MODEL and
+/// large_unproject/MODEL (the default ISA, every core) and, for a vectorised
+/// model, large_project/ISA/MODEL for the narrower ISAs (and for EUCM the
+/// memory floors over its large batch).
 template <typename Camera>
 void register_model() {
   const auto f = make_fixture<Camera>(kBatchSize);
@@ -298,11 +320,26 @@ void register_model() {
   benchmark::RegisterBenchmark(("project_jacobians/" + name).c_str(),
                                [f](benchmark::State& s) { bench_project_jacobians(s, *f); });
   benchmark::RegisterBenchmark(("unproject/" + name).c_str(), [f](benchmark::State& s) { bench_unproject(s, *f); });
-  benchmark::RegisterBenchmark(("large_project/" + name).c_str(), [large](benchmark::State& s) {
-    bench_large_project(s, *large);
+  const conica::BatchIsa widest = conica::batch_isa();
+  for (conica::BatchIsa isa : conica::available_batch_isas()) {
+    const std::string tag = std::string(conica::to_string(isa)) + "/" + name;
+    benchmark::RegisterBenchmark(("batch_project/" + tag).c_str(),
+                                 [f, isa](benchmark::State& s) { bench_batch_project(s, *f, isa, 1); });
+    benchmark::RegisterBenchmark(("batch_unproject/" + tag).c_str(),
+                                 [f, isa](benchmark::State& s) { bench_batch_unproject(s, *f, isa, 1); });
+    if (isa == widest || !conica::batch_detail::kHasKernels<Camera>) continue;
+    benchmark::RegisterBenchmark(("large_project/" + tag).c_str(), [large, isa](benchmark::State& s) {
+      bench_batch_project(s, *large, isa, 0);
+    })->UseRealTime();
+    benchmark::RegisterBenchmark(("large_unproject/" + tag).c_str(), [large, isa](benchmark::State& s) {
+      bench_batch_unproject(s, *large, isa, 0);
+    })->UseRealTime();
+  }
+  benchmark::RegisterBenchmark(("large_project/" + name).c_str(), [large, widest](benchmark::State& s) {
+    bench_batch_project(s, *large, widest, 0);
   })->UseRealTime();
-  benchmark::RegisterBenchmark(("large_unproject/" + name).c_str(), [large](benchmark::State& s) {
-    bench_large_unproject(s, *large);
+  benchmark::RegisterBenchmark(("large_unproject/" + name).c_str(), [large, widest](benchmark::State& s) {
+    bench_batch_unproject(s, *large, widest, 0);
   })->UseRealTime();
   if constexpr (std::is_same_v<Camera, conica::EUCM<double>>) register_memory_floors(large);
 }
@@ -335,6 +372,7 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("conica_benchmark_library", CONICA_BENCH_LIBRARY_VERSION);
   benchmark::AddCustomContext("conica_batch_size", std::to_string(kBatchSize));
   benchmark::AddCustomContext("conica_large_batch_size", std::to_string(kLargeBatchSize));
+  benchmark::AddCustomContext("conica_batch_isa", conica::to_string(conica::batch_isa()));
   benchmark::AddCustomContext("conica_threads", std::to_string(std::max(1u, std::thread::hardware_concurrency())));
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

@@ -31,6 +31,7 @@ import numpy as np
 import pycolmap
 
 import conica
+from conica import _core
 
 N_POINTS = 1_000_000
 REPEATS = 9
@@ -82,6 +83,7 @@ class Row:
     tolerance: float
     target_speedup: Optional[float] = None
     conica_one_core_ns: Optional[float] = None  # the same call in chunks that run on one thread
+    isa: Optional[str] = None  # the batch ISA forced for conica's call (conica._core.set_batch_isa); None: default
 
     @property
     def agrees(self) -> bool:
@@ -165,7 +167,19 @@ def camera_matrix(cam: conica.CameraModel) -> np.ndarray:
     return np.array([[fu, 0.0, u0], [0.0, fv, v0], [0.0, 0.0, 1.0]])
 
 
-def compare_eucm(cam, w: Workload, repeats: int) -> List[Row]:
+def compare_eucm(cam, w: Workload, repeats: int, isa: Optional[str] = None) -> List[Row]:
+    """conica's EUCM against pycolmap's, with the batch ISA `isa` forced (None: the default)."""
+    if isa is None:
+        return _compare_eucm(cam, w, repeats, None)
+    before = _core.batch_isa()
+    _core.set_batch_isa(isa)
+    try:
+        return _compare_eucm(cam, w, repeats, isa)
+    finally:
+        _core.set_batch_isa(before)
+
+
+def _compare_eucm(cam, w: Workload, repeats: int, isa: Optional[str]) -> List[Row]:
     colmap = pycolmap.Camera(model="EUCM", width=cam.size[0], height=cam.size[1], params=list(cam.params))
     n, peer = len(w.points), f"pycolmap {pycolmap.__version__} EUCM"
     uv_peer = colmap.img_from_cam(w.points)
@@ -180,10 +194,10 @@ def compare_eucm(cam, w: Workload, repeats: int) -> List[Row]:
     return [
         Row("eucm", "project", peer + " img_from_cam", project_ns, colmap_project_ns,
             pixel_difference(uv_conica, uv_peer), "px", PIXEL_TOLERANCE, EUCM_SPEEDUP_TARGET,
-            one_core_project_ns),
+            one_core_project_ns, isa),
         Row("eucm", "unproject", peer + " cam_from_img", unproject_ns, colmap_unproject_ns,
             ray_difference(rays_conica, rays_from_normalized(colmap.cam_from_img(w.pixels))), "rad",
-            RAY_TOLERANCE_RAD, EUCM_SPEEDUP_TARGET, one_core_unproject_ns),
+            RAY_TOLERANCE_RAD, EUCM_SPEEDUP_TARGET, one_core_unproject_ns, isa),
     ]
 
 
@@ -269,6 +283,9 @@ def measure(n: int = N_POINTS, repeats: int = REPEATS) -> List[Row]:
     rng = np.random.default_rng(SEED)
     work = {name: make_workload(cam, n, rng) for name, cam in CAMERAS.items()}
     rows = compare_eucm(CAMERAS["eucm"], work["eucm"], repeats)
+    # What a CPU with a narrower vector unit gets: the same calls with each narrower batch ISA forced.
+    for isa in _core.available_batch_isas()[:-1]:
+        rows += compare_eucm(CAMERAS["eucm"], work["eucm"], repeats, isa)
     for model in ("ucm", "ucmd"):
         rows += compare_omnidir(model, CAMERAS[model], work[model], repeats)
     rows += compare_fisheye(CAMERAS["kb4"], work["kb4"], repeats)
@@ -291,7 +308,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     print(" ".join(f"{k} {v}" for k, v in versions().items()))
     for r in measure(args.points, args.repeats):
         verdict = "" if r.passed is None else ("PASS" if r.passed else "FAIL")
-        print(f"{r.model:8} {r.operation:20} conica {r.conica_ns:8.2f} ns  {r.peer:40} {r.peer_ns:8.2f} ns"
+        operation = r.operation + (f" ({r.isa})" if r.isa else "")
+        print(f"{r.model:8} {operation:20} conica {r.conica_ns:8.2f} ns  {r.peer:40} {r.peer_ns:8.2f} ns"
               f"  x{r.speedup:5.2f}  max diff {r.max_difference:.1e} {r.unit}"
               f" {'agrees' if r.agrees else 'DIFFERS'} {verdict}")
     return 0

@@ -41,10 +41,11 @@ Timings = Dict[Tuple[str, str], float]  # (operation, model) -> ns per point
 
 @dataclasses.dataclass
 class CppRun:
-    timings: Timings  # includes ("large_project", model) and ("large_unproject", model)
+    timings: Timings  # also ("large_project", model), ("batch_project/ISA", model), ("large_project/ISA", model)
     models: List[str]  # in registry order
     context: Dict[str, str]
     memory_floors: Dict[str, float]  # "project" / "unproject" -> ns per point
+    isas: List[str]  # the batch API's instruction sets timed (batch_OPERATION/ISA/MODEL), narrowest first
 
 
 def run_cpp(executable: Path) -> CppRun:
@@ -58,19 +59,24 @@ def run_cpp(executable: Path) -> CppRun:
     timings: Timings = {}
     models: List[str] = []
     floors: Dict[str, float] = {}
+    isas: List[str] = []
     for b in report["benchmarks"]:
         if b.get("aggregate_name") != "median":
             continue
-        operation, name = b["run_name"].split("/")[:2]  # large_* and memory_floor/* end in /real_time
-        if operation == "memory_floor":
-            floors[name] = float(b["ns_per_point"])
+        parts = [p for p in b["run_name"].split("/") if p != "real_time"]  # large_* and memory_floor/* add it
+        if parts[0] == "memory_floor":
+            floors[parts[1]] = float(b["ns_per_point"])
             continue
+        # OPERATION/MODEL, or OPERATION/ISA/MODEL (batch_*, and large_* with a narrower ISA forced)
+        operation, name = "/".join(parts[:-1]), parts[-1]
         timings[(operation, name)] = float(b["ns_per_point"])
         if name not in models:
             models.append(name)
+        if len(parts) == 3 and parts[1] not in isas:
+            isas.append(parts[1])
     if not timings:
         raise RuntimeError(f"{executable} reported no median timings")
-    return CppRun(timings, models, report["context"], floors)
+    return CppRun(timings, models, report["context"], floors, isas)
 
 
 def ns(value: Optional[float]) -> str:
@@ -119,6 +125,56 @@ def cpp_tables(portable: CppRun, native: Optional[CppRun]) -> List[str]:
         ok = None if measured is None else measured < t.max_ns_per_point
         lines.append(f"| `{t.model}` {OPERATION_LABELS[t.operation]} < {t.max_ns_per_point:g} ns/point "
                      f"| {ns(measured)} ns | {verdict(ok) or 'not measured'} |")
+    return lines + batch_table(portable)
+
+
+def cpu_flags() -> str:
+    """The vector instruction sets /proc/cpuinfo lists (empty where it does not exist)."""
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return ""
+    flags = set()
+    for line in text.splitlines():
+        if line.startswith(("flags", "Features")):
+            flags.update(line.split(":", 1)[1].split())
+    wanted = [f for f in sorted(flags) if f.startswith(("avx", "fma", "sse4", "bmi2", "asimd", "neon", "sve"))]
+    return " ".join(wanted)
+
+
+def batch_table(portable: CppRun) -> List[str]:
+    """The batch API (conica/batch.hpp) per model, operation and instruction set, beside the memory floor."""
+    ctx = portable.context
+    isas = portable.isas
+    lines = ["", "#### The batch API per instruction set", "",
+             f"`batch_OPERATION/ISA/MODEL` in bench_models.cpp: `conica::project_batch` / `unproject_batch` over "
+             f"the same {ctx.get('conica_batch_size', '?')} points on one thread, each instruction set forced "
+             "by `conica::set_batch_isa`; EUCM, UCM and Double Sphere have vector kernels, the other models run "
+             "their scalar code under any. The large-batch columns are wall time over "
+             f"{int(ctx.get('conica_large_batch_size', '0')):,} points on {ctx.get('conica_threads', '?')} "
+             "threads, as Python calls it, beside the memory floor of that batch (below).",
+             "",
+             f"- CPU vector features: {cpu_flags() or 'unknown'}; the batch calls' default here: "
+             f"{ctx.get('conica_batch_isa', '?')}",
+             ""]
+    header = ["model"] + [f"{op} {isa}" for op in ("project", "unproject") for isa in isas]
+    header += [f"large {op} {isa}" for op in ("project", "unproject") for isa in isas if isa != "scalar"]
+    lines += ["| " + " | ".join(header) + " |", "|---" + "|---:" * (len(header) - 1) + "|"]
+    default = ctx.get("conica_batch_isa")
+    for model in portable.models:
+        cells = [f"`{model}`"] + [ns(portable.timings.get((f"batch_{op}/{isa}", model)))
+                                  for op in ("project", "unproject") for isa in isas]
+        for op in ("project", "unproject"):
+            for isa in isas:
+                if isa == "scalar":
+                    continue
+                key = f"large_{op}" if isa == default else f"large_{op}/{isa}"
+                cells.append(ns(portable.timings.get((key, model))))
+        lines.append("| " + " | ".join(cells) + " |")
+    floors = portable.memory_floors
+    lines += ["", f"Memory floor of the large batch (EUCM's; below): project {ns(floors.get('project'))}, "
+              f"unproject {ns(floors.get('unproject'))} ns per point. A large-batch cell of a model without "
+              "kernels is its default-ISA (scalar) loop, the same for every ISA."]
     return lines
 
 
@@ -145,13 +201,13 @@ def python_tables(rows: List[peers.Row], portable: CppRun, n_points: int) -> Lis
     ]
     for r in rows:
         cpp_op = "project_jacobians" if r.operation == "project + Jacobians" else r.operation
-        large = portable.timings.get(("large_" + cpp_op, r.model))
+        large = portable.timings.get(("large_" + cpp_op + (f"/{r.isa}" if r.isa else ""), r.model))
         target = "" if r.target_speedup is None else f"≥ {r.target_speedup:g}x"
         diff = f"{r.max_difference:.1e} {r.unit}" + ("" if r.agrees else " (differs)")
         one_core = "" if r.conica_one_core_ns is None else ns(r.conica_one_core_ns)
         one_core_speedup = "" if r.conica_one_core_ns is None else f"{r.peer_ns / r.conica_one_core_ns:.2f}x"
         lines.append(
-            f"| `{r.model}` | {r.operation} | {ns(r.conica_ns)} | {one_core} "
+            f"| `{r.model}` | {r.operation}{f' ({r.isa} forced)' if r.isa else ''} | {ns(r.conica_ns)} | {one_core} "
             f"| {ns(portable.timings.get((cpp_op, r.model)))} | {ns(large)} "
             f"| {r.peer} | {ns(r.peer_ns)} | {r.speedup:.2f}x | {one_core_speedup} | {diff} | {target} "
             f"| {verdict(r.passed)} |")
@@ -162,14 +218,15 @@ def python_tables(rows: List[peers.Row], portable: CppRun, n_points: int) -> Lis
         "a target row that differs fails.",
         "- \"C++ loop\" is the Google Benchmark time of the same model and operation (portable build, "
         f"{portable.context.get('conica_batch_size', '?')} points in cache, one thread); \"C++ loop, large "
-        f"batch\" is the binding's own loop (`cpp/python/batch_loops.hpp`) over "
+        f"batch\" is the batch API the binding calls (`conica/batch.hpp`) over "
         f"{int(portable.context.get('conica_large_batch_size', '0')):,} points on "
         f"{portable.context.get('conica_threads', '?')} threads as Python runs it, in wall time. Where "
         "conica's Python time is far above the first, the time goes to memory, not to the model.",
-        "- conica's EUCM batch calls run AVX-512 kernels, eight rows at a time, where the CPU has AVX-512F "
-        "and BMI2 (`cpp/python/eucm_avx512.cpp`; bit for bit the scalar model's results, "
-        "tests/test_eucm_batch_kernel.py); so does \"C++ loop, large batch\". \"C++ loop\" is the scalar "
-        "model, what a C++ user of the headers runs.",
+        "- conica's EUCM, UCM and Double Sphere batch calls run vector kernels (`conica/batch.hpp`: AVX-512, "
+        "AVX2 or NEON, the widest the CPU has; bit for bit the scalar model's results, cpp/tests/batch_test.cpp "
+        "and tests/test_batch_kernels.py); so does \"C++ loop, large batch\". \"C++ loop\" is the scalar "
+        "model's own loop. Rows marked \"(avx2 forced)\" are the same calls with "
+        "`conica._core.set_batch_isa(\"avx2\")`, what an AVX2-only x86 machine runs.",
         "- OpenCV's `projectPoints` functions compute their Jacobian (2n x 15 to 18) whenever they are "
         "called from Python; conica's project and project + Jacobians are both timed against that call.",
         "- pycolmap's `cam_from_img` and OpenCV's `undistortPoints` return (x/z, y/z), conica unit rays; "
@@ -193,8 +250,10 @@ def eucm_target_table(rows: List[peers.Row], portable: CppRun) -> List[str]:
             continue
         floor = portable.memory_floors.get(r.operation)
         best = "—" if floor is None else f"{r.peer_ns / floor:.2f}x"
-        lines.append(f"| {r.operation} | {ns(r.peer_ns)} | {ns(r.peer_ns / r.target_speedup)} | {ns(r.conica_ns)} "
-                     f"| {ns(portable.timings.get(('large_' + r.operation, r.model)))} | {ns(floor)} | {best} |")
+        large = portable.timings.get(("large_" + r.operation + (f"/{r.isa}" if r.isa else ""), r.model))
+        label = r.operation + (f" ({r.isa} forced)" if r.isa else "")
+        lines.append(f"| {label} | {ns(r.peer_ns)} | {ns(r.peer_ns / r.target_speedup)} | {ns(r.conica_ns)} "
+                     f"| {ns(large)} | {ns(floor)} | {best} |")
     lines += [
         "",
         "- The memory floor (`memory_floor/*` in bench_models.cpp) reads each call's input and writes its "
