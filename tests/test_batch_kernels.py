@@ -48,11 +48,12 @@ def _mixed_pixels(cam, n: int, rng: np.random.Generator) -> np.ndarray:
     return np.ascontiguousarray(uv)
 
 
-VECTORISED = ("eucm", "ucm", "ds")  # the models with vector kernels (conica/batch/kernels.inc)
+VECTORISED = ("eucm", "ucm", "ds", "ucmd", "pinhole")  # with vector kernels (conica/batch/kernels.inc)
 
 
 def _isas(model: str) -> list[str]:
-    """Every ISA for the vectorised models; the others run the same scalar loop under any, so the default only."""
+    """Every ISA for the models with kernels (ucmd and pinhole: projection only); kb4 and fov run their scalar
+    loop under any, so the default only."""
     return ISAS if model in VECTORISED else [_core.batch_isa()]
 
 

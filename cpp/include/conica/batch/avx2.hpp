@@ -15,7 +15,9 @@
 
 #include "conica/models/double_sphere.hpp"
 #include "conica/models/eucm.hpp"
+#include "conica/models/pinhole.hpp"
 #include "conica/models/ucm.hpp"
+#include "conica/models/ucmd.hpp"
 
 // Compiled for avx2 by function attributes, without fused multiply-adds
 // (the scalar models are compiled without FMA, so that the two round alike).

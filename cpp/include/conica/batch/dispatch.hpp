@@ -13,23 +13,38 @@
 #include "conica/batch/neon.hpp"
 #include "conica/models/double_sphere.hpp"
 #include "conica/models/eucm.hpp"
+#include "conica/models/pinhole.hpp"
 #include "conica/models/ucm.hpp"
+#include "conica/models/ucmd.hpp"
 #include "conica/types.hpp"
 
 namespace conica::batch_detail {
 
-/// Whether kernels.inc has vector kernels of Camera (the closed-form models);
-/// every other model runs its scalar code on every row.
+/// Whether kernels.inc has a vector unprojection of Camera (the closed-form
+/// models EUCM, UCM and Double Sphere); the others unproject by their scalar
+/// (iterative) code on every row.
 template <typename Camera>
-inline constexpr bool kHasKernels = std::is_same_v<Camera, EUCM<double>> || std::is_same_v<Camera, UCM<double>> ||
-                                    std::is_same_v<Camera, DoubleSphere<double>>;
+inline constexpr bool kHasUnprojectKernels =
+    std::is_same_v<Camera, EUCM<double>> || std::is_same_v<Camera, UCM<double>> ||
+    std::is_same_v<Camera, DoubleSphere<double>>;
+
+/// Whether kernels.inc has a vector projection of Camera: those and UCM-D and
+/// pinhole (closed forms with a polynomial); KB4 and FOV (atan) project by their
+/// scalar code.
+template <typename Camera>
+inline constexpr bool kHasProjectKernels =
+    kHasUnprojectKernels<Camera> || std::is_same_v<Camera, UCMD<double>> || std::is_same_v<Camera, Pinhole<double>>;
+
+/// Whether either direction of Camera has vector kernels.
+template <typename Camera>
+inline constexpr bool kHasKernels = kHasProjectKernels<Camera> || kHasUnprojectKernels<Camera>;
 
 /// How many leading rows of X (n x 3) the kernel of `isa` projected (0 where
 /// the model or the ISA has none).
 template <typename Camera>
 std::size_t project_vector(BatchIsa isa, const Camera& camera, const double* X, std::size_t n, double* uv,
                            bool* valid) {
-  if constexpr (kHasKernels<Camera>) {
+  if constexpr (kHasProjectKernels<Camera>) {
     switch (isa) {
 #if defined(CONICA_BATCH_X86)
       case BatchIsa::avx512:
@@ -52,7 +67,7 @@ std::size_t project_vector(BatchIsa isa, const Camera& camera, const double* X, 
 template <typename Camera>
 std::size_t unproject_vector(BatchIsa isa, const Camera& camera, const double* uv, std::size_t n, double* rays,
                              bool* valid) {
-  if constexpr (kHasKernels<Camera>) {
+  if constexpr (kHasUnprojectKernels<Camera>) {
     switch (isa) {
 #if defined(CONICA_BATCH_X86)
       case BatchIsa::avx512:

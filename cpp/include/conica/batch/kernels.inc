@@ -166,3 +166,66 @@ inline std::size_t unproject(const DoubleSphere<double>& camera, const double* u
   }
   return i;
 }
+
+/// detail::RadialTangential::distort_with (eq. 5, 7) of the points (x, y) on
+/// the normalised plane, coefficients c in its order k1..k6, p1, p2.
+inline void distort(const V (&c)[8], V x, V y, V& mdx, V& mdy) {
+  const V one = splat(1.0), two = splat(2.0), &p1 = c[6], &p2 = c[7];
+  const V r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
+  const V num = one + c[0] * r2 + c[1] * r4 + c[2] * r6;
+  const V den = one + c[3] * r2 + c[4] * r4 + c[5] * r6;
+  const V D = num * (one / den);
+  mdx = x * D + two * p1 * x * y + p2 * (r2 + two * x * x);
+  mdy = y * D + p1 * (r2 + two * y * y) + two * p2 * x * y;
+}
+
+/// Pinhole::project (eq. 3-5 and its valid); its unprojection is iterative and stays scalar.
+inline std::size_t project(const Pinhole<double>& camera, const double* X, std::size_t n, double* uv, bool* valid) {
+  const auto& p = camera.params();
+  // Pinhole's kCoeffOfParam: params k1 k2 p1 p2 k3 k4 k5 k6 into k1..k6, p1, p2.
+  const V c[8] = {splat(p[4]),  splat(p[5]),  splat(p[8]), splat(p[9]),
+                  splat(p[10]), splat(p[11]), splat(p[6]), splat(p[7])};
+  const V fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]), v0 = splat(p[3]), one = splat(1.0), zero = splat(0.0),
+          fold_r2 = splat(camera.fold_r2()), nan = splat(kNaN);
+  std::size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    V x, y, z;
+    load_rows(X + 3 * i, x, y, z);
+    const M ok = (z > zero) & ((x * x + y * y) / (z * z) < fold_r2);
+    const V iz = one / z;
+    V mdx, mdy;
+    distort(c, x * iz, y * iz, mdx, mdy);
+    store_rows(uv + 2 * i, select(ok, fu * mdx + u0, nan), select(ok, fv * mdy + v0, nan));
+    store_flags(valid + i, ok);
+  }
+  return i;
+}
+
+/// UCMD::project (eq. 6 on the unit UCM, then eq. 7-8); its unprojection is iterative and stays scalar.
+inline std::size_t project(const UCMD<double>& camera, const double* X, std::size_t n, double* uv, bool* valid) {
+  const auto& p = camera.params();
+  const double xi_value = p[4];
+  const bool fold = !(xi_value <= 1.0);  // UCM::valid_given_rho's second test
+  // UCMD's kCoeffOfParam: params k1 k2 k3 k4 k5 into k1, k2, k3 and the tangential p1, p2; k4..k6 of eq. 5 are 0.
+  const V zero = splat(0.0), one = splat(1.0);
+  const V c[8] = {splat(p[5]), splat(p[6]), splat(p[7]), zero, zero, zero, splat(p[8]), splat(p[9])};
+  const V xi = splat(xi_value), fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]), v0 = splat(p[3]),
+          inf = splat(kInfinity), nan = splat(kNaN), fold_r2 = splat(camera.fold_r2());
+  std::size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    V x, y, z;
+    load_rows(X + 3 * i, x, y, z);
+    const V rho = sqrt(x * x + y * y + z * z);
+    const V den = z + xi * rho;
+    M ok = (den > zero) & (rho < inf);
+    if (fold) ok = ok & (xi * z + rho >= zero);
+    // The unit UCM's pixel_from_normalized, 1 m + 0, as UCMD's sphere_ computes it.
+    const V mx = one * (x / den) + zero, my = one * (y / den) + zero;
+    ok = ok & (mx * mx + my * my < fold_r2);
+    V mdx, mdy;
+    distort(c, mx, my, mdx, mdy);
+    store_rows(uv + 2 * i, select(ok, fu * mdx + u0, nan), select(ok, fv * mdy + v0, nan));
+    store_flags(valid + i, ok);
+  }
+  return i;
+}

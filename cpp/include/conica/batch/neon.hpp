@@ -16,7 +16,9 @@
 
 #include "conica/models/double_sphere.hpp"
 #include "conica/models/eucm.hpp"
+#include "conica/models/pinhole.hpp"
 #include "conica/models/ucm.hpp"
+#include "conica/models/ucmd.hpp"
 
 #if defined(__clang__)
 #pragma clang fp contract(off)

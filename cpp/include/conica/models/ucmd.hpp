@@ -63,6 +63,9 @@ class UCMD {
   explicit UCMD(const Params& params) : params_(params), sphere_(unit_ucm(params[4])), distortion_(coeffs(params)) {}
   const Params& params() const { return params_; }
 
+  /// The largest r^2 on the unit UCM's normalised plane (before distortion) that projects validly.
+  double fold_r2() const { return distortion_.fold_r2(); }
+
   static bool params_valid(const Params& p, std::string* why = nullptr) {
     if (!detail::check_common_params(p, kParamNames, why)) return false;
     const double xi = detail::scalar_part(p[4]);
