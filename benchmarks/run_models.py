@@ -149,8 +149,9 @@ def batch_table(portable: CppRun) -> List[str]:
     lines = ["", "#### The batch API per instruction set", "",
              f"`batch_OPERATION/ISA/MODEL` in bench_models.cpp: `conica::project_batch` / `unproject_batch` over "
              f"the same {ctx.get('conica_batch_size', '?')} points on one thread, each instruction set forced "
-             "by `conica::set_batch_isa`; EUCM, UCM and Double Sphere have vector kernels, the other models run "
-             "their scalar code under any. The large-batch columns are wall time over "
+             "by `conica::set_batch_isa`; EUCM, UCM and Double Sphere have vector kernels both ways, UCM-D and pinhole "
+             "for projection; the other operations run the scalar model's code under any ISA. The large-batch "
+             "columns are wall time over "
              f"{int(ctx.get('conica_large_batch_size', '0')):,} points on {ctx.get('conica_threads', '?')} "
              "threads, as Python calls it, beside the memory floor of that batch (below).",
              "",
@@ -173,8 +174,8 @@ def batch_table(portable: CppRun) -> List[str]:
         lines.append("| " + " | ".join(cells) + " |")
     floors = portable.memory_floors
     lines += ["", f"Memory floor of the large batch (EUCM's; below): project {ns(floors.get('project'))}, "
-              f"unproject {ns(floors.get('unproject'))} ns per point. A large-batch cell of a model without "
-              "kernels is its default-ISA (scalar) loop, the same for every ISA."]
+              f"unproject {ns(floors.get('unproject'))} ns per point. A model without kernels (kb4, fov) has "
+              "one large-batch cell per operation, under the default ISA, since every ISA runs the same scalar loop."]
     return lines
 
 
@@ -222,11 +223,13 @@ def python_tables(rows: List[peers.Row], portable: CppRun, n_points: int) -> Lis
         f"{int(portable.context.get('conica_large_batch_size', '0')):,} points on "
         f"{portable.context.get('conica_threads', '?')} threads as Python runs it, in wall time. Where "
         "conica's Python time is far above the first, the time goes to memory, not to the model.",
-        "- conica's EUCM, UCM and Double Sphere batch calls run vector kernels (`conica/batch.hpp`: AVX-512, "
-        "AVX2 or NEON, the widest the CPU has; bit for bit the scalar model's results, cpp/tests/batch_test.cpp "
+        "- conica's EUCM, UCM and Double Sphere batch calls (and UCM-D's and pinhole's projections) run vector "
+        "kernels (`conica/batch.hpp`: AVX-512, AVX2 or NEON, the widest the CPU has; bit for bit the scalar "
+        "model's results, cpp/tests/batch_test.cpp "
         "and tests/test_batch_kernels.py); so does \"C++ loop, large batch\". \"C++ loop\" is the scalar "
         "model's own loop. Rows marked \"(avx2 forced)\" are the same calls with "
-        "`conica._core.set_batch_isa(\"avx2\")`, what an AVX2-only x86 machine runs.",
+        "`conica._core.set_batch_isa(\"avx2\")`, what an AVX2-only x86 machine runs; \"(scalar forced)\" "
+        "with `\"scalar\"`, what a CPU with neither AVX2 nor NEON runs.",
         "- OpenCV's `projectPoints` functions compute their Jacobian (2n x 15 to 18) whenever they are "
         "called from Python; conica's project and project + Jacobians are both timed against that call.",
         "- pycolmap's `cam_from_img` and OpenCV's `undistortPoints` return (x/z, y/z), conica unit rays; "
