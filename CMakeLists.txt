@@ -16,6 +16,13 @@ find_package(Threads REQUIRED)
 option(CONICA_WERROR "Treat warnings in conica's own code as errors" ON)
 set(CONICA_WARNINGS $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra $<$<BOOL:${CONICA_WERROR}>:-Werror>>)
 
+# The batch kernels (conica/batch.hpp) give the scalar models' results bit
+# for bit where the scalar code is compiled without fused multiply-adds: so it
+# is on x86-64 by default, but GCC contracts by default where the target has
+# FMA (AArch64, -march=native). The targets that check or promise that
+# agreement (the Python module and the batch tests) compile with this.
+set(CONICA_EXACT_FP $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
+
 # The header-only core.
 add_library(conica INTERFACE)
 add_library(conica::conica ALIAS conica)
@@ -60,7 +67,7 @@ if(SKBUILD)
   nanobind_add_module(_core NB_STATIC NOMINSIZE cpp/python/module.cpp cpp/python/calib_bindings.cpp
     cpp/python/geometry_bindings.cpp)
   target_link_libraries(_core PRIVATE conica conica_calib)
-  target_compile_options(_core PRIVATE ${CONICA_WARNINGS})
+  target_compile_options(_core PRIVATE ${CONICA_WARNINGS} ${CONICA_EXACT_FP})
   install(TARGETS _core LIBRARY DESTINATION conica)
 endif()
 

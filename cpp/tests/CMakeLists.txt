@@ -28,8 +28,8 @@ add_subdirectory(geometry)
 target_sources(conica_model_tests PRIVATE iterative_unproject_test.cpp)
 
 # The batch API (conica/batch.hpp) against the scalar models, per instruction
-# set: its own small executable, no Ceres.
+# set, bit for bit (hence CONICA_EXACT_FP): its own small executable, no Ceres.
 add_executable(conica_batch_tests batch_test.cpp)
 target_link_libraries(conica_batch_tests PRIVATE conica::conica conica_test_fixtures GTest::gtest_main)
-target_compile_options(conica_batch_tests PRIVATE ${CONICA_WARNINGS})
+target_compile_options(conica_batch_tests PRIVATE ${CONICA_WARNINGS} ${CONICA_EXACT_FP})
 gtest_discover_tests(conica_batch_tests DISCOVERY_TIMEOUT 60)
