@@ -1,10 +1,11 @@
 // conica/batch.hpp — project and unproject whole batches of points and pixels
 // for every registered model (and AnyCamera), over contiguous row-major
 // double arrays, split across the cores when large, with vector kernels
-// (AVX-512, AVX2 or NEON, chosen at run time; conica/batch/isa.hpp) for the
-// closed-form models EUCM, UCM and Double Sphere and the scalar model for
-// every row of the others. The results are the scalar model's bit for bit:
-// pixels, rays, valid flags and the NaN outputs of invalid rows.
+// (AVX-512, AVX2 or NEON, chosen at run time; conica/batch/isa.hpp) for
+// EUCM, UCM and Double Sphere both ways and UCM-D and pinhole projection
+// (conica/batch/dispatch.hpp), and the scalar model for every row of the
+// other operations. The results are the scalar model's bit for bit: pixels,
+// rays, valid flags and the NaN outputs of invalid rows.
 //
 //   conica::EUCM<double> cam(params);
 //   conica::project_batch(cam, points.data(), n, pixels.data(), valid.get());

@@ -51,12 +51,9 @@ inline V sqrt(V a) { return {_mm256_sqrt_pd(a.v)}; }
 /// Ordered comparisons: false where either side is NaN, as C++'s.
 inline M operator<(V a, V b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_LT_OQ)}; }
 inline M operator>(V a, V b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_GT_OQ)}; }
-inline M operator<=(V a, V b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_LE_OQ)}; }
 inline M operator>=(V a, V b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_GE_OQ)}; }
 inline M operator&(M a, M b) { return {_mm256_and_pd(a.m, b.m)}; }
-inline M operator|(M a, M b) { return {_mm256_or_pd(a.m, b.m)}; }
 inline M operator!(M a) { return {_mm256_xor_pd(a.m, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)))}; }
-inline M all_lanes(bool b) { return {_mm256_castsi256_pd(_mm256_set1_epi64x(b ? -1 : 0))}; }
 inline bool any(M a) { return _mm256_movemask_pd(a.m) != 0; }
 /// m ? a : b, lane by lane.
 inline V select(M m, V a, V b) { return {_mm256_blendv_pd(b.v, a.v, m.m)}; }

@@ -54,12 +54,9 @@ inline V sqrt(V a) { return {_mm512_maskz_sqrt_pd(0xFF, a.v)}; }
 /// Ordered comparisons: false where either side is NaN, as C++'s.
 inline M operator<(V a, V b) { return {_mm512_cmp_pd_mask(a.v, b.v, _CMP_LT_OQ)}; }
 inline M operator>(V a, V b) { return {_mm512_cmp_pd_mask(a.v, b.v, _CMP_GT_OQ)}; }
-inline M operator<=(V a, V b) { return {_mm512_cmp_pd_mask(a.v, b.v, _CMP_LE_OQ)}; }
 inline M operator>=(V a, V b) { return {_mm512_cmp_pd_mask(a.v, b.v, _CMP_GE_OQ)}; }
 inline M operator&(M a, M b) { return {static_cast<__mmask8>(a.m & b.m)}; }
-inline M operator|(M a, M b) { return {static_cast<__mmask8>(a.m | b.m)}; }
 inline M operator!(M a) { return {static_cast<__mmask8>(~a.m)}; }
-inline M all_lanes(bool b) { return {static_cast<__mmask8>(b ? 0xFF : 0)}; }
 inline bool any(M a) { return a.m != 0; }
 /// m ? a : b, lane by lane.
 inline V select(M m, V a, V b) { return {_mm512_mask_blend_pd(m.m, b.v, a.v)}; }

@@ -1,7 +1,9 @@
-// conica/batch/kernels.inc — the batch kernels of the closed-form models,
-// written once over the vector type V (kLanes doubles), its mask M and the
-// row loads and stores of the including ISA header (avx512.hpp, avx2.hpp,
-// neon.hpp), which includes this file inside its namespace; no include guard.
+// conica/batch/kernels.inc — the batch kernels of the models with closed
+// forms (EUCM, UCM and Double Sphere both ways; UCM-D and pinhole
+// projection), written once over the vector type V (kLanes doubles), its mask
+// M and the row loads and stores of the including ISA header (avx512.hpp,
+// avx2.hpp, neon.hpp), which includes this file inside its namespace; no
+// include guard.
 //
 // Each kernel does the leading rows of a batch, n rounded down to a multiple
 // of kLanes, and returns how many; the caller runs the scalar model on the

@@ -48,12 +48,9 @@ inline V sqrt(V a) { return {vsqrtq_f64(a.v)}; }
 /// Comparisons: false where either side is NaN, as C++'s.
 inline M operator<(V a, V b) { return {vcltq_f64(a.v, b.v)}; }
 inline M operator>(V a, V b) { return {vcgtq_f64(a.v, b.v)}; }
-inline M operator<=(V a, V b) { return {vcleq_f64(a.v, b.v)}; }
 inline M operator>=(V a, V b) { return {vcgeq_f64(a.v, b.v)}; }
 inline M operator&(M a, M b) { return {vandq_u64(a.m, b.m)}; }
-inline M operator|(M a, M b) { return {vorrq_u64(a.m, b.m)}; }
 inline M operator!(M a) { return {veorq_u64(a.m, vdupq_n_u64(~std::uint64_t(0)))}; }
-inline M all_lanes(bool b) { return {vdupq_n_u64(b ? ~std::uint64_t(0) : 0)}; }
 inline bool any(M a) { return (vgetq_lane_u64(a.m, 0) | vgetq_lane_u64(a.m, 1)) != 0; }
 /// m ? a : b, lane by lane.
 inline V select(M m, V a, V b) { return {vbslq_f64(m.m, a.v, b.v)}; }
