@@ -46,12 +46,22 @@ NOISE_SPREAD_FACTOR = 16
 ITERATIVE_TOL_PX = 1e-10  # the convergence target of iterative unprojection
 
 
+def _expand_ranges(word: str) -> list:
+    """``du_{0..1}_{0..2}`` -> du_0_0 du_0_1 du_0_2 du_1_0 ... (the first range outer)."""
+    match = re.search(r"\{(\d+)\.\.(\d+)\}", word)
+    if not match:
+        return [word]
+    return [expanded for i in range(int(match[1]), int(match[2]) + 1)
+            for expanded in _expand_ranges(word[:match.start()] + str(i) + word[match.end():])]
+
+
 def _conventions_parameter_table() -> dict:
     """docs/conventions.md's parameter table: model -> its parameters in order
-    (the words before any parenthesis in the row)."""
+    (the words before any parenthesis in the row, ``{a..b}`` ranges expanded)."""
     text = (Path(__file__).resolve().parents[1] / "docs" / "conventions.md").read_text()
     section = text.split("\n## Parameters\n", 1)[1].split("\n## ", 1)[0]
-    return {m: names.split() for m, names in re.findall(r"^\| `(\w+)` \| ([^|(]+)", section, re.M)}
+    return {m: [n for word in names.split() for n in _expand_ranges(word)]
+            for m, names in re.findall(r"^\| `(\w+)` \| ([^|(]+)", section, re.M)}
 
 
 #: The models whose fits are not capped short of 90 deg: they see past it.

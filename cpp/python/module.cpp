@@ -115,6 +115,17 @@ void bind_model(nb::module_& m, int id) {
 
   if constexpr (HasThetaMax<Camera>::value) cls.def_prop_ro("theta_max", &Camera::theta_max);
   if constexpr (HasFoldR2<Camera>::value) cls.def_prop_ro("fold_r2", &Camera::fold_r2);
+  if constexpr (conica::HasPrior<Camera>::value) {
+    cls.def_static(
+        "prior_jacobian",
+        [] {
+          std::vector<double> params(N, 0.0), residuals(Camera::kNumPriorResiduals),
+              jacobian(static_cast<std::size_t>(Camera::kNumPriorResiduals) * N);
+          Camera::prior_residuals(params.data(), residuals.data(), jacobian.data());
+          return jacobian;
+        },
+        "The Jacobian of the model's prior residuals (constant: the prior is linear), row-major, flattened.");
+  }
 
   cls.def(
       "project_into",

@@ -88,7 +88,8 @@ TEST(SolveIncreasing, TargetBeyondTheBracketIsReportedAsFailure) {
 
 // --- Every iterative model, along meridians up to the validity boundary ---
 
-using IterativeModels = ::testing::Types<conica::UCMD<double>, conica::Pinhole<double>, conica::KannalaBrandt4<double>>;
+using IterativeModels = ::testing::Types<conica::UCMD<double>, conica::Pinhole<double>, conica::KannalaBrandt4<double>,
+                                         conica::SplinedEUCM<double>>;
 
 template <typename Model>
 class IterativeUnprojection : public ::testing::Test {};

@@ -13,7 +13,7 @@ from .calib.rig_calibrate import calibrate_rig
 from .camera_file import load, save
 from .errors import CameraFileError
 from .fov import FieldOfView, field_of_view, max_ray_angle
-from .models import MODELS, CameraModel, model_class
+from .models import CLOSED_FORM_MODELS, MODELS, CameraModel, model_class
 from .rig import Rig, load_rig, save_rig
 from .targets import Checkerboard
 
@@ -21,6 +21,7 @@ from .targets import Checkerboard
 globals().update({cls.__name__: cls for cls in MODELS.values()})
 
 __all__ = [
-    "Checkerboard", "CameraFileError", "CameraModel", "FieldOfView", "MODELS", "Rig", "calibrate", "calibrate_rig",
-    "eucm", "field_of_view", "load", "load_rig", "max_ray_angle", "model_class", "save", "save_rig",
+    "CLOSED_FORM_MODELS", "Checkerboard", "CameraFileError", "CameraModel", "FieldOfView", "MODELS", "Rig",
+    "calibrate", "calibrate_rig", "eucm", "field_of_view", "load", "load_rig", "max_ray_angle", "model_class", "save",
+    "save_rig",
 ] + [cls.__name__ for cls in MODELS.values()]

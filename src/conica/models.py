@@ -29,7 +29,7 @@ from . import _core
 from .arrays import as_batch
 from .errors import InputError
 
-__all__ = ["CameraModel", "MODELS", "model_class"] + [c.__name__ for c in _core.models]
+__all__ = ["CameraModel", "MODELS", "CLOSED_FORM_MODELS", "model_class"] + [c.__name__ for c in _core.models]
 
 
 class CameraModel:
@@ -103,6 +103,17 @@ class CameraModel:
         if eucm_camera.model != "eucm":
             raise ValueError(f"seed_from_eucm needs an eucm camera, got {eucm_camera.model}")
         return cls.from_params(cls._core_class.seed_from_eucm(eucm_camera.params), size=eucm_camera.size)
+
+    @classmethod
+    def prior_jacobian(cls) -> np.ndarray:
+        """``(R, N)`` Jacobian of the linear prior every calibration of this
+        model adds to its solve (its C++ header's ``prior_residuals``; the
+        splined model's penalty on its correction field), ``(0, N)`` for a
+        model without one."""
+        n = len(cls.param_names)
+        if not hasattr(cls._core_class, "prior_jacobian"):
+            return np.zeros((0, n))
+        return np.asarray(cls._core_class.prior_jacobian(), dtype=np.float64).reshape(-1, n)
 
     @property
     def params(self) -> np.ndarray:
@@ -192,6 +203,10 @@ def _make_class(core_class: Any) -> type:
 #: Registry name -> camera class, in the C++ registry's order.
 MODELS = {c.name: _make_class(c) for c in _core.models}
 globals().update({cls.__name__: cls for cls in MODELS.values()})
+#: The parametric models, whose projection is a closed form of a few
+#: parameters (every model but those with a prior on a correction field):
+#: what ``--model auto`` chooses from unless told otherwise.
+CLOSED_FORM_MODELS = tuple(name for name, cls in MODELS.items() if cls.prior_jacobian().shape[0] == 0)
 
 
 def model_class(name: str) -> type:

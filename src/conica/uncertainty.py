@@ -13,6 +13,9 @@ The method is mrcal's *mean-frames* propagation (docs/calibration.md,
    ``Var(b) = sigma^2 (J^T J)^-1`` with ``sigma^2 = sum r^2 / (2 M - n)`` over
    the ``M`` inlier corners and ``n`` state entries: the noise is estimated
    from the residuals, as the C++ solver does for its intrinsics covariance.
+   A model with a prior on its parameters (the splined model's penalty on
+   its correction field) adds the prior's ``W^T W`` to ``J^T J``, as its
+   residuals are terms of the same solve.
 2. A pixel ``q`` is unprojected to the point ``p`` at a distance (or to the
    direction ``v`` at infinity). In every board frame ``i`` the point is
    fixed, ``p_i = T_cam_board_i^-1 p``: the boards do not move when the
@@ -110,6 +113,8 @@ def joint_covariance(result: CalibrationResult) -> JointCovariance:
     k += w
     H = np.zeros((n, n))
     H[:k, :k] = np.einsum("mai,maj->ij", A, A)
+    prior = camera.prior_jacobian()[:, free]  # the model's prior, a term of the solve like the corners'
+    H[:free.size, :free.size] += prior.T @ prior
     cross = np.zeros((F, k, POSE_DOF))
     np.add.at(cross, frame, np.einsum("mai,maj->mij", A, B))
     block = np.zeros((F, POSE_DOF, POSE_DOF))

@@ -177,7 +177,7 @@ def test_auto_calibrates_the_model_with_the_lowest_cross_validated_error(obs, tm
     assert json.loads((out / "comparison.json").read_text())["choice"]["model"] == "eucm"
 
 
-def test_auto_compares_every_registered_model_by_default(obs, monkeypatch):
+def test_auto_compares_every_closed_form_model_by_default(obs, monkeypatch):
     import conica.calib.calibrate as pipeline
 
     asked = []
@@ -189,7 +189,9 @@ def test_auto_compares_every_registered_model_by_default(obs, monkeypatch):
 
     monkeypatch.setattr(pipeline, "compare_models", cheaper)
     result = calibrate(obs, model="auto", folds=3, log=lambda m: None)
-    assert asked == [list(conica.MODELS)] and result.camera.model == "eucm"
+    assert asked == [list(conica.CLOSED_FORM_MODELS)] and result.camera.model == "eucm"
+    # Every registered model but the one with a correction field (and a prior).
+    assert set(conica.MODELS) - set(conica.CLOSED_FORM_MODELS) == {"eucm_spline"}
 
 
 def test_cli_auto_prints_the_table_and_the_choice(obs, tmp_path, capsys):

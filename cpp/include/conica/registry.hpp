@@ -6,7 +6,10 @@
 //      is the contract): kName, kClassName, kNumParams, kParamNames,
 //      kLowerBounds / kUpperBounds; the per-model facts kNeutralShape,
 //      kDefaultFixed, kHeldIfUnobservable, kMaxFitAngle and seed_from_eucm; params_valid, one
-//      `valid` predicate, project and unproject with their Jacobians.
+//      `valid` predicate, project and unproject with their Jacobians; a model
+//      with many parameters some data leave free also declares its prior
+//      (kNumPriorResiduals and prior_residuals, models/eucm_spline.hpp), which
+//      every calibration adds to its solve (HasPrior below).
 //   2. Include it below and add one line `Entry<Model, id>` to `Models`, with
 //      a new id.
 //   3. Give the model its entry in tests/fixtures/models.json (samples,
@@ -29,6 +32,7 @@
 
 #include "conica/models/double_sphere.hpp"
 #include "conica/models/eucm.hpp"
+#include "conica/models/eucm_spline.hpp"
 #include "conica/models/fov.hpp"
 #include "conica/models/kannala_brandt.hpp"
 #include "conica/models/pinhole.hpp"
@@ -67,7 +71,15 @@ using Models = ModelList<      //
     Entry<DoubleSphere, 4>,    //
     Entry<KannalaBrandt4, 5>,  //
     Entry<Pinhole, 6>,         //
-    Entry<FOV, 7>>;
+    Entry<FOV, 7>,             //
+    Entry<SplinedEUCM, 8>>;
+
+/// Whether a model declares a prior on its parameters (kNumPriorResiduals
+/// and prior_residuals, the registry's recipe).
+template <typename Camera, typename = void>
+struct HasPrior : std::false_type {};
+template <typename Camera>
+struct HasPrior<Camera, std::void_t<decltype(Camera::kNumPriorResiduals)>> : std::true_type {};
 
 /// The same model on another scalar: WithScalar<EUCM<double>, ceres::Jet<...>>
 /// is EUCM<ceres::Jet<...>>.

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "conica/calib/corner_cost.hpp"
+#include "conica/calib/prior_cost.hpp"
 #include "covariance.hpp"
 #include "parameter_blocks.hpp"
 #include "state.hpp"
@@ -134,6 +135,7 @@ Solution solve(const Problem& problem, const SolveOptions& options, const std::v
         [&](const auto& camera) {
           using Camera = std::decay_t<decltype(camera)>;
           double* block = blocks.intrinsics(c);
+          if constexpr (HasPrior<Camera>::value) ceres_problem.AddResidualBlock(new PriorCost<Camera>, nullptr, block);
           dof += Camera::kNumParams - static_cast<long>(fixed.size());
           if (static_cast<int>(fixed.size()) == Camera::kNumParams) {
             ceres_problem.SetParameterBlockConstant(block);

@@ -17,7 +17,7 @@
 4. With ``compare``, every model of the list on the same frames and
    corners, with a cross-validated error (:mod:`conica.calib.compare`),
    sharing the seeds. With ``model="auto"``, the models are compared first
-   (every registered model, or the ``compare`` list) and the one with the
+   (every closed-form model, or the ``compare`` list) and the one with the
    lowest cross-validated error is calibrated
    (:func:`conica.calib.compare.choose_model`, which says why).
 5. With ``cross_validate``, the used frames' contiguous halves (or the
@@ -49,7 +49,7 @@ from ..bow import can_bow
 from ..covered import covered_mask
 from ..diff import diff_grid, diff_statistics, projection_diff
 from ..errors import CalibrationError, InputError
-from ..models import MODELS, model_class
+from ..models import CLOSED_FORM_MODELS, MODELS, CameraModel, model_class
 from ..targets import Checkerboard
 from .board_check import check_target
 from .compare import DEFAULT_FOLDS, choose_model, compare_models
@@ -58,6 +58,7 @@ from .cross_validation import HALVES, Group, cross_validation_doc, halves, read_
 from .extract import extract_corners, warn_to_stderr
 from .fit import STATUS_NAMES, Fit, least_squares
 from .images import list_inputs
+from .initial import fit_model
 from .observations import Observations
 from .output import check_output, write_results
 from .refine import refine_with_model
@@ -138,6 +139,8 @@ def calibrate_observations(obs: Observations, model: str = "eucm", *, fixed: Fix
     result.bow_held = seeds.get(range(len(obs.frames))).bow_held
     if fit.bow is not None:
         result.bow_effect = _bow_effect(fit, obs, fixed_names + tuple(fit.held))
+    if model not in CLOSED_FORM_MODELS:
+        result.closed_form, result.closed_form_difference = _closed_form(fit, obs)
     result.warnings = result_warnings(result)
     for warning in result.warnings:
         log(warning)
@@ -160,6 +163,27 @@ def _bow_effect(fit: Fit, obs: Observations, fixed: Tuple[str, ...]) -> Optional
     stats = diff_statistics(d, covered)
     return {"median_px": stats["median_px"], "p95_px": stats["p95_px"], "rotation_deg": d.rotation_deg,
             "covered_pixels": stats["pixels"]}
+
+
+def _closed_form(fit: Fit, obs: Observations) -> Tuple[Optional[CameraModel], Optional[Dict[str, float]]]:
+    """The EUCM camera fitted to ``fit``'s camera over the field its inlier
+    corners cover (:func:`~conica.calib.initial.fit_model`), and how far the
+    two project apart at infinity after the best rotation over the covered
+    region, as :func:`_bow_effect` measures; (None, None) where the fit fails."""
+    used = obs.flat()[2][fit.status == 0]
+    rays, ok = fit.camera.unproject(used)
+    if not ok.any():
+        return None, None
+    angle = float(np.arccos(np.clip(rays[ok, 2], -1.0, 1.0)).max())
+    try:
+        eucm = fit_model("eucm", fit.camera, angle)
+        covered = covered_mask(*diff_grid(obs.image_size, DIFF_COLUMNS), [used])
+        d = projection_diff(eucm, fit.camera, DIFF_COLUMNS, fit_on=covered)
+    except ValueError:  # the fit left EUCM's domain, or no covered pixel projects
+        return None, None
+    stats = diff_statistics(d, covered)
+    return eucm, {"median_px": stats["median_px"], "p95_px": stats["p95_px"], "rotation_deg": d.rotation_deg,
+                  "covered_pixels": stats["pixels"]}
 
 
 def _first(skipped: Dict[str, str], count: int = 3) -> str:
@@ -238,7 +262,8 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
     inputs : paths, or :class:`~conica.calib.observations.Observations`
     board : the checkerboard in the images (not needed for corner files)
     model : a registered model name (``conica.MODELS``), or ``"auto"``: the
-        model of ``compare`` (default: every registered model) with the lowest
+        model of ``compare`` (default: every closed-form model,
+        ``conica.CLOSED_FORM_MODELS``) with the lowest
         cross-validated error (``result.choice`` says why)
     out : folder for camera.yaml, residuals.csv, corners.json (and
         comparison.json), written together as one transaction; an existing
@@ -262,7 +287,7 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
         ``result.cross_validation``, written as cross_validation.json
     """
     auto = model == AUTO
-    candidates = list(compare or MODELS) if auto else [model, *compare]
+    candidates = list(compare or CLOSED_FORM_MODELS) if auto else [model, *compare]
     for name in candidates:
         model_class(name)
     if auto and fixed is not None and not isinstance(fixed, Mapping):

@@ -29,6 +29,8 @@ KB4 from the equidistant k = 0, pinhole from no distortion, UCM from
 xi = alpha / (1 - alpha) (exact when beta = 1, paper section III), Double
 Sphere from xi = 0 (where it equals EUCM with beta = 1). From a camera of
 another model the start is its fu fv u0 v0 and the model's ``neutral_shape``.
+The splined model's start contains the EUCM camera exactly, and its field
+``theta_max`` is the fitted angle and a margin (:data:`FIELD_MARGIN`).
 """
 
 from __future__ import annotations
@@ -150,13 +152,20 @@ def _sample_rays(max_angle: float, n_angles: int = 40, n_azimuths: int = 16) -> 
     return np.vstack([[0.0, 0.0, 1.0], rays])
 
 
+#: The parameter of a model whose validity ends where its data do (eucm_spline's field).
+FIELD_PARAMETER = "theta_max"
+#: How far past the corners' largest ray angle such a field reaches: the solve
+#: moves the poses, and the corners at the rim must stay inside.
+FIELD_MARGIN = np.radians(5.0)
+
+
 def fit_model(model: str, source: CameraModel, max_angle: float, fixed: Sequence[str] = (),
               iterations: int = 100) -> CameraModel:
     """The camera of ``model`` whose pixels best match ``source``'s (least
     squares) on rays up to ``max_angle`` radians from the axis (at most the
     model's ``max_fit_angle``), by Levenberg-Marquardt within the model's
-    bounds from the start of the module text; ``fixed`` parameters keep their
-    start."""
+    bounds from the start of the module text, with the model's prior where it
+    has one; ``fixed`` parameters keep their start."""
     cls = MODELS[model]
     rays = _sample_rays(min(max_angle, cls.max_fit_angle))
     target_uv, ok = source.project(rays)
@@ -166,13 +175,19 @@ def fit_model(model: str, source: CameraModel, max_angle: float, fixed: Sequence
         start = cls.seed_from_eucm(source).params
     else:
         start = np.concatenate([source.params[:4], cls.neutral_shape])
+    if FIELD_PARAMETER in cls.param_names:  # a model valid only over the field its data cover
+        start = start.copy()
+        start[cls.param_names.index(FIELD_PARAMETER)] = max_angle + FIELD_MARGIN
     params = np.clip(start, lower, upper)
     free = np.array([n not in fixed for n in cls.param_names])
+
+    prior = cls.prior_jacobian()  # the model's prior, as in a calibration (none for a closed-form model)
 
     def evaluate(p: np.ndarray):
         cam = cls.from_params(p, size=source.size)
         uv, valid, _, d_uv_d_p = cam.project(rays, jacobians=True)
-        return valid.all(), (uv - target_uv).reshape(-1), d_uv_d_p.reshape(-1, p.size)[:, free]
+        r = np.concatenate([(uv - target_uv).reshape(-1), prior @ p])
+        return valid.all(), r, np.vstack([d_uv_d_p.reshape(-1, p.size), prior])[:, free]
 
     _, r, J = evaluate(params)
     cost, damping = float(r @ r), 1e-3

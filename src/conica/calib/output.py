@@ -12,6 +12,9 @@ project), frame-rejected. ``DIR/corners.json``: the corners (conica's corner
 file), so the same data can be solved again with another model without
 detection. ``DIR/poses.csv``: ``image, qw, qx, qy, qz, tx, ty, tz``, the
 pose T_cam_board of every frame used (docs/conventions.md).
+``DIR/camera_eucm.yaml`` beside a camera with a correction field
+(``eucm_spline``): the closed-form EUCM fitted to it over the covered field,
+its difference in camera.yaml's ``calibration.closed_form_eucm``.
 ``DIR/comparison.json`` with a comparison (and the choice of
 ``model="auto"``). ``DIR/cross_validation.json`` with a cross-validation
 (:mod:`conica.calib.cross_validation`). ``DIR/report.html`` and
@@ -38,6 +41,7 @@ from .. import __version__
 from ..atomic import replaced_folder, write_text_atomic
 from ..bow import bow_mapping, bow_text
 from ..camera_file import save
+from ..correction_field import CLOSED_FORM_FILE, closed_form_line, field_text, is_control_value
 from ..errors import ConicaError, OutputError, OutputExistsError
 from .compare import comparison_json
 from .corners_io import write_corners_json
@@ -49,7 +53,7 @@ __all__ = ["RESULT_FILES", "check_output", "written_files", "write_results", "ca
            "summary"]
 
 #: Every file a calibration writes into its folder.
-RESULT_FILES = ("camera.yaml", "residuals.csv", "corners.json", "poses.csv", "comparison.json",
+RESULT_FILES = ("camera.yaml", CLOSED_FORM_FILE, "residuals.csv", "corners.json", "poses.csv", "comparison.json",
                 "cross_validation.json", "report.html", "report.txt")
 PathLike = Union[str, os.PathLike]
 
@@ -112,6 +116,9 @@ def calibration_block(result: CalibrationResult, run: str) -> dict:
         block["board_bow"] = bow
     if result.choice is not None:
         block["model_choice"] = str(result.choice["why"])
+    if result.closed_form_difference is not None:
+        block["closed_form_eucm"] = {"file": CLOSED_FORM_FILE, "projection_difference_px": {
+            k: round(float(v), 6) for k, v in result.closed_form_difference.items()}}
     return block
 
 
@@ -190,6 +197,8 @@ def write_results(result: CalibrationResult, obs: Observations, out: PathLike, f
                 write_text_atomic(staging / "comparison.json", comparison_json(result.comparison, run, result.choice))
             save(result.camera, staging / "camera.yaml", **({"stddev": dict(result.stddev)} if result.stddev else {}),
                  calibration=calibration_block(result, run))
+            if result.closed_form is not None:
+                save(result.closed_form, staging / CLOSED_FORM_FILE)
     except ConicaError:
         raise
     except OSError as e:
@@ -210,12 +219,16 @@ def summary(result: CalibrationResult) -> str:
     """The camera, its standard deviations and the residual statistics."""
     cam = result.camera
     lines = [f"model {cam.model}, image {cam.size[0]}x{cam.size[1]}"]
-    for name, value in zip(cam.param_names, cam.params):
+    for name, value in cam.params_dict().items():
+        if is_control_value(name):
+            continue
         sd = result.stddev.get(name)
         tag = " (fixed)" if name in result.fixed else (f" +- {sd:.3g}" if sd is not None else "")
         if name in result.held:
             tag = f" (held: {result.held[name]})"
         lines.append(f"  {name:<6} {value:14.6f}{tag}")
+    if field_text(cam):
+        lines.append(f"  {field_text(cam)}")
     if not result.stddev:
         lines.append(f"  no standard deviations: {result.covariance_message or 'not computed'}")
     lines.append(f"rms {result.rms_px:.4f} px, sigma_x {result.sigma_px[0]:.4f} px, "
@@ -225,4 +238,6 @@ def summary(result: CalibrationResult) -> str:
                  f"(threshold {result.outliers['threshold_px']:.2f} px); solve {result.solve_s:.3f} s")
     if bow_line(result):
         lines.append(bow_line(result))
+    if result.closed_form_difference is not None:
+        lines.append(closed_form_line(result.closed_form_difference))
     return "\n".join(lines)

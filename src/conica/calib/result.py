@@ -88,6 +88,12 @@ class CalibrationResult:
     #: what the bow changes: the projection difference between this camera and
     #: the rigid board's (conica.diff summary: median_px, p90_px, max_px, rotation_deg)
     bow_effect: Optional[Dict[str, float]] = None
+    #: for a model with a correction field: the closed-form EUCM fitted to the
+    #: camera over the covered field, for a user whose SLAM needs the closed
+    #: form (conica.calib.calibrate._closed_form), and how far it projects
+    #: from the camera over the covered region (median_px, p95_px, rotation_deg, covered_pixels)
+    closed_form: Optional[CameraModel] = None
+    closed_form_difference: Optional[Dict[str, float]] = None
 
     def board_points(self) -> np.ndarray:
         """``(P, 3)`` the board's points as solved: bent by its bow."""

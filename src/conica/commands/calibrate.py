@@ -148,7 +148,8 @@ def register(sub) -> None:
     p.add_argument("--square", type=float, help="side of a square, metres")
     p.add_argument("--model", default="eucm",
                    help=f"camera model: {', '.join(MODELS)}, or {AUTO}: the model with the lowest cross-validated "
-                        "RMS of those of --compare (default: all), chosen after comparing them on the same corners "
+                        "RMS of those of --compare (default: every closed-form model, all but eucm_spline), chosen "
+                        "after comparing them on the same corners "
                         "(default: %(default)s)")
     p.add_argument("--out", required=True, metavar="DIR", help="folder for the results (created if needed)")
     p.add_argument("--force", action="store_true", help="replace DIR when it holds an earlier calibration")

@@ -21,7 +21,9 @@ import numpy as np
 
 from .. import __version__
 from ..bow import bow_text
+from ..calib.output import closed_form_line
 from ..calib.result import CalibrationResult
+from ..correction_field import field_text, is_control_value
 from ..covered import COVERED_PX
 from . import figures
 from .assess import REGIONS, RINGS, Assessment, assess
@@ -77,9 +79,15 @@ def _bow_rows(result: CalibrationResult) -> List[List[str]]:
 def _table_one(result: CalibrationResult, level: int) -> str:
     cam = result.camera
     rows = []
-    for name, value in zip(cam.param_names, cam.params):
+    for name, value in cam.params_dict().items():
+        if is_control_value(name):
+            continue
         sd = "fixed" if name in result.fixed else (f"{result.stddev[name]:.4g}" if name in result.stddev else "-")
         rows.append([escape(name), f"{value:.6f}", sd])
+    if field_text(cam):
+        rows.append([escape(field_text(cam)), "", ""])
+    if result.closed_form_difference is not None:
+        rows.append([escape(closed_form_line(result.closed_form_difference)), "", ""])
     params = table(["parameter", "value", "std. dev."], rows)
     stats = table(["", "value"], [
         ["sigma_x (px)", f"{result.sigma_px[0]:.4f}"], ["sigma_y (px)", f"{result.sigma_px[1]:.4f}"],
