@@ -8,10 +8,12 @@
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "jacobian_points.hpp"
+#include "jet_chunks.hpp"
 #include "numeric_derivative.hpp"
 #include "test_support.hpp"
 
@@ -151,29 +153,35 @@ TYPED_TEST(IterativeUnprojection, RoundTripsAlongEveryMeridianUpToTheBoundary) {
 constexpr double kNumericTolerance = 1e-6;  // relative, per column (issue 2), as the other Jacobian tests
 constexpr double kFirstParamStep = 1e-2;    // of max(|p|, 1), as jacobian_numeric_test.cpp
 constexpr int kPointStride = 4;             // every 4th Jacobian point keeps the Ridders tableaux cheap
+constexpr double kResolutionFactor = 10;    // of a ray's resolution by the unprojection's tolerance
 
 TYPED_TEST(IterativeUnprojection, JetParameterDerivativesMatchCentralDifferences) {
   using Model = TypeParam;
   constexpr int N = Model::kNumParams;
-  using J = ceres::Jet<double, N>;
+  using J = ChunkJet<N>;
   using JetModel = conica::WithScalar<Model, J>;
   for (const Sample& s : SamplesOf<Model>::get()) {
     const typename Model::Params params = params_of<Model>(s);
     const Model cam(params);
-    typename JetModel::Params jet_params;
-    for (int i = 0; i < N; ++i) jet_params[i] = J(params[i], i);
-    const JetModel jet_cam(jet_params);
     Failures failures;
     const std::vector<JacobianPoint> points = jacobian_points(cam);
     for (std::size_t i = 0; i < points.size(); i += kPointStride) {
       Vec2d uv;
-      conica::Vec3<J> ray_jet;
-      if (!cam.project(points[i].X, uv) || !jet_cam.unproject(conica::Vec2<J>(J(uv[0]), J(uv[1])), ray_jet)) {
+      Eigen::MatrixXd automatic(3, N);
+      bool round_trip = cam.project(points[i].X, uv);
+      for (int first = 0; first < N && round_trip; first += J::DIMENSION) {
+        const JetModel jet_cam(chunk_jet_params<JetModel>(params, first));
+        conica::Vec3<J> ray_jet;
+        round_trip = jet_cam.unproject(conica::Vec2<J>(J(uv[0]), J(uv[1])), ray_jet);
+        for (int r = 0; r < 3; ++r) {
+          automatic.row(r).segment(first, chunk_size<J>(first, N)) =
+              ray_jet[r].v.head(chunk_size<J>(first, N)).transpose();
+        }
+      }
+      if (!round_trip) {
         failures.add("X=", str(points[i].X), " does not round-trip with Jet parameters");
         continue;
       }
-      Eigen::MatrixXd automatic(3, N);
-      for (int r = 0; r < 3; ++r) automatic.row(r) = ray_jet[r].v.transpose();
       Eigen::VectorXd error;
       const Eigen::MatrixXd numeric = ridders_jacobian(
           [&](const Eigen::VectorXd& q) {
@@ -186,7 +194,15 @@ TYPED_TEST(IterativeUnprojection, JetParameterDerivativesMatchCentralDifferences
       if (numeric.hasNaN() || error.hasNaN() || error.maxCoeff() > kNumericTolerance * numeric.cwiseAbs().maxCoeff()) {
         failures.add(where, " no numeric reference: error estimates ", str(error));
       } else {
-        compare_jacobians(automatic, numeric, kNumericTolerance, error, where, failures);
+        // A central difference of an iterative unprojection cannot see a ray
+        // change below its convergence tolerance (kUnprojectTolerancePx over
+        // the focal length): eucm_spline's control values that weigh a few
+        // 1e-9 at a point have derivatives there below that resolution.
+        const Eigen::VectorXd steps = kFirstParamStep * params.cwiseAbs().cwiseMax(1.0);
+        const double resolution =
+            kResolutionFactor * conica::detail::kUnprojectTolerancePx / std::min(params[0], params[1]);
+        compare_jacobians(automatic, numeric, kNumericTolerance, error + (resolution / steps.array()).matrix(), where,
+                          failures);
       }
     }
     EXPECT_EQ(failures.count, 0) << s.name << ": " << failures;

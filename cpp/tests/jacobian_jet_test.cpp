@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "jacobian_points.hpp"
+#include "jet_chunks.hpp"
 
 namespace conica_test {
 namespace {
@@ -13,13 +14,12 @@ namespace {
 // column's size leaves room for a few hundred ulp of cancellation.
 constexpr double kJetTolerance = 1e-10;
 
-/// The parameters of `params` as constant Jets, or as the Jet variables
-/// 0..N-1 when `variables`.
+/// The parameters of `params` as constant Jets.
 template <typename JetModel, typename Params>
-typename JetModel::Params jet_params(const Params& params, bool variables) {
+typename JetModel::Params constant_jet_params(const Params& params) {
   using J = typename JetModel::Scalar;
   typename JetModel::Params out;
-  for (int i = 0; i < params.size(); ++i) out[i] = variables ? J(params[i], i) : J(params[i]);
+  for (int i = 0; i < params.size(); ++i) out[i] = J(params[i]);
   return out;
 }
 
@@ -44,7 +44,7 @@ TYPED_TEST(JetJacobian, DuvDXMatchesAutomaticDifferentiation) {
   using JetModel = WithScalar<Model, J>;
   for (const Sample& s : SamplesOf<Model>::get()) {
     const Model cam = make_model<Model>(s);
-    const JetModel jet_cam(jet_params<JetModel>(cam.params(), false));
+    const JetModel jet_cam(constant_jet_params<JetModel>(cam.params()));
     Failures failures;
     for (const JacobianPoint& p : jacobian_points(cam)) {
       Vec2d uv;
@@ -65,22 +65,31 @@ TYPED_TEST(JetJacobian, DuvDXMatchesAutomaticDifferentiation) {
 TYPED_TEST(JetJacobian, DuvDParamsMatchesAutomaticDifferentiation) {
   using Model = TypeParam;
   constexpr int N = Model::kNumParams;
-  using J = ceres::Jet<double, N>;
+  using J = ChunkJet<N>;
   using JetModel = WithScalar<Model, J>;
   for (const Sample& s : SamplesOf<Model>::get()) {
     const Model cam = make_model<Model>(s);
-    const JetModel jet_cam(jet_params<JetModel>(cam.params(), true));
     Failures failures;
     for (const JacobianPoint& p : jacobian_points(cam)) {
       Vec2d uv;
       conica::Mat2N<double, N> analytic;
       const conica::Vec3<J> X(J(p.X[0]), J(p.X[1]), J(p.X[2]));
-      conica::Vec2<J> uv_jet;
-      if (!cam.project(p.X, uv, nullptr, &analytic) || !jet_cam.project(X, uv_jet)) {
+      if (!cam.project(p.X, uv, nullptr, &analytic)) {
         failures.add("X=", str(p.X), " does not project");
         continue;
       }
-      const Eigen::MatrixXd automatic = jet_jacobian(uv_jet);
+      Eigen::MatrixXd automatic(2, N);
+      bool projected = true;
+      for (int first = 0; first < N && projected; first += J::DIMENSION) {
+        const JetModel jet_cam(chunk_jet_params<JetModel>(cam.params(), first));
+        conica::Vec2<J> uv_jet;
+        projected = jet_cam.project(X, uv_jet);
+        automatic.middleCols(first, chunk_size<J>(first, N)) = jet_jacobian(uv_jet).leftCols(chunk_size<J>(first, N));
+      }
+      if (!projected) {
+        failures.add("X=", str(p.X), " does not project with Jet parameters");
+        continue;
+      }
       compare_jacobians(analytic, automatic, kJetTolerance, no_floor(N), text("X=", str(p.X)), failures);
     }
     EXPECT_EQ(failures.count, 0) << s.name << ": " << failures;
@@ -93,7 +102,7 @@ TYPED_TEST(JetJacobian, DrayDuvMatchesAutomaticDifferentiation) {
   using JetModel = WithScalar<Model, J>;
   for (const Sample& s : SamplesOf<Model>::get()) {
     const Model cam = make_model<Model>(s);
-    const JetModel jet_cam(jet_params<JetModel>(cam.params(), false));
+    const JetModel jet_cam(constant_jet_params<JetModel>(cam.params()));
     Failures failures;
     for (const JacobianPoint& p : jacobian_points(cam)) {
       Vec2d uv;

@@ -1,7 +1,8 @@
 // The per-corner costs of conica/calib/corner_cost.hpp, for every model:
 // the residual's sign and value, the analytic Jacobians against automatic
 // differentiation of an independent residual (Eigen's quaternion rotation and
-// the model instantiated on ceres::Jet), and the refusals; for CornerCost
+// the model instantiated on ceres::Jet, its intrinsics a chunk at a time,
+// cpp/tests/jet_chunks.hpp), and the refusals; for CornerCost
 // (blocks: intrinsics, T_cam_target, bow) and RigCornerCost (intrinsics,
 // T_cam_rig, T_rig_target, bow), on a bowed board (mrcal's parabolic
 // calobject_warp written out below).
@@ -17,6 +18,7 @@
 
 #include "calib_cameras.hpp"
 #include "calib_test_support.hpp"
+#include "jet_chunks.hpp"
 #include "synthetic_views.hpp"
 
 namespace conica_calib_test {
@@ -52,36 +54,65 @@ bool project_residual(const T* params, const conica::Vec3<T>& Xc, const Eigen::V
   return true;
 }
 
+/// The intrinsics as constants on the scalar T.
+template <typename T>
+std::vector<T> constant_params(const std::vector<double>& params) {
+  return std::vector<T>(params.begin(), params.end());
+}
+
 /// X + B b on any scalar.
 template <typename T>
 conica::Vec3<T> bent(const Eigen::Vector3d& X, const BowBasis& B, const T* bow) {
   return X.cast<T>() + B.cast<T>() * Eigen::Map<const Eigen::Matrix<T, kBowSize, 1>>(bow);
 }
 
-/// r = f(R(q) (X + B b) + t) - p.
+/// d r / d params of r = f(Xc) - p by automatic differentiation, a chunk of
+/// parameters at a time (conica_test::ChunkJet: a Jet of all of eucm_spline's
+/// 295 would not fit on the stack); false where Xc does not project.
+template <typename Camera>
+bool intrinsics_jacobian(const std::vector<double>& params, const Eigen::Vector3d& Xc, const Eigen::Vector2d& observed,
+                         Eigen::Matrix<double, 2, Camera::kNumParams, Eigen::RowMajor>& d_r_d_params) {
+  constexpr int N = Camera::kNumParams;
+  using J = conica_test::ChunkJet<N>;
+  const Eigen::Matrix<double, N, 1> p = Eigen::Map<const Eigen::Matrix<double, N, 1>>(params.data());
+  for (int first = 0; first < N; first += J::DIMENSION) {
+    using CameraJ = WithScalar<Camera, J>;
+    const typename CameraJ::Params jets = conica_test::chunk_jet_params<CameraJ>(p, first);
+    J r[2];
+    if (!project_residual<Camera>(jets.data(), conica::Vec3<J>(Xc.cast<J>()), observed, r)) return false;
+    const int n = conica_test::chunk_size<J>(first, N);
+    for (int row = 0; row < 2; ++row) d_r_d_params.row(row).segment(first, n) = r[row].v.head(n).transpose();
+  }
+  return true;
+}
+
+/// r = f(R(q) (X + B b) + t) - p with the intrinsics held (their derivatives: intrinsics_jacobian).
 template <typename Camera>
 struct IndependentResidual {
+  std::vector<double> params;
   Eigen::Vector3d X;
   Eigen::Vector2d observed;
   BowBasis B;
 
   template <typename T>
-  bool operator()(const T* params, const T* pose, const T* bow, T* r) const {
-    return project_residual<Camera>(params, eigen_transform(pose, bent(X, B, bow)), observed, r);
+  bool operator()(const T* pose, const T* bow, T* r) const {
+    return project_residual<Camera>(constant_params<T>(params).data(), eigen_transform(pose, bent(X, B, bow)), observed,
+                                    r);
   }
 };
 
-/// r = f(T_cam_rig T_rig_target (X + B b)) - p.
+/// r = f(T_cam_rig T_rig_target (X + B b)) - p with the intrinsics held.
 template <typename Camera>
 struct IndependentRigResidual {
+  std::vector<double> params;
   Eigen::Vector3d X;
   Eigen::Vector2d observed;
   BowBasis B;
 
   template <typename T>
-  bool operator()(const T* params, const T* cam_rig, const T* rig_target, const T* bow, T* r) const {
+  bool operator()(const T* cam_rig, const T* rig_target, const T* bow, T* r) const {
     const conica::Vec3<T> Xr = eigen_transform(rig_target, bent(X, B, bow));
-    return project_residual<Camera>(params, eigen_transform(cam_rig, Xr), observed, r);
+    return project_residual<Camera>(constant_params<T>(params).data(), eigen_transform(cam_rig, Xr), observed, r);
   }
 };
 
@@ -170,17 +201,19 @@ TYPED_TEST(CornerCostTest, JacobiansMatchAutomaticDifferentiation) {
       const Eigen::Vector3d& X = this->views_.target.points[o.point];
       const BowBasis& B = this->basis_[o.point];
       const CornerCost<Camera> analytic(X, o.uv, B);
-      const ceres::AutoDiffCostFunction<IndependentResidual<Camera>, 2, N, kPoseSize, kBowSize> reference(
-          new IndependentResidual<Camera>{X, o.uv, B});
+      const ceres::AutoDiffCostFunction<IndependentResidual<Camera>, 2, kPoseSize, kBowSize> reference(
+          new IndependentResidual<Camera>{params, X, o.uv, B});
       const double* parameters[] = {params.data(), this->poses_[o.frame].data(), this->bow_.data()};
       Eigen::Vector2d r_a, r_j;
       Eigen::Matrix<double, 2, N, Eigen::RowMajor> dp_a, dp_j;
       Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor> dq_a, dq_j;
       Eigen::Matrix<double, 2, kBowSize, Eigen::RowMajor> db_a, db_j;
       double* jac_a[] = {dp_a.data(), dq_a.data(), db_a.data()};
-      double* jac_j[] = {dp_j.data(), dq_j.data(), db_j.data()};
+      double* jac_j[] = {dq_j.data(), db_j.data()};
       ASSERT_TRUE(analytic.Evaluate(parameters, r_a.data(), jac_a));
-      ASSERT_TRUE(reference.Evaluate(parameters, r_j.data(), jac_j));
+      ASSERT_TRUE(reference.Evaluate(parameters + 1, r_j.data(), jac_j));
+      const Eigen::Vector3d Xc = eigen_transform(this->poses_[o.frame].data(), bent(X, B, this->bow_.data()));
+      ASSERT_TRUE(intrinsics_jacobian<Camera>(params, Xc, o.uv, dp_j));
       EXPECT_LT((r_a - r_j).norm(), kResidualTolerancePx);
       EXPECT_LE((dp_a - dp_j).cwiseAbs().maxCoeff(), kJacobianTolerance * dp_j.cwiseAbs().maxCoeff())
           << "d r / d params at frame " << o.frame << " point " << o.point;
@@ -294,8 +327,8 @@ TYPED_TEST(CornerCostTest, RigJacobiansMatchAutomaticDifferentiation) {
       const Eigen::Vector3d& X = this->views_.target.points[o.point];
       const BowBasis& B = this->basis_[o.point];
       const RigCornerCost<Camera> analytic(X, o.uv, B);
-      const ceres::AutoDiffCostFunction<IndependentRigResidual<Camera>, 2, N, kPoseSize, kPoseSize, kBowSize> reference(
-          new IndependentRigResidual<Camera>{X, o.uv, B});
+      const ceres::AutoDiffCostFunction<IndependentRigResidual<Camera>, 2, kPoseSize, kPoseSize, kBowSize> reference(
+          new IndependentRigResidual<Camera>{params, X, o.uv, B});
       const double* parameters[] = {params.data(), this->cam_rig_.data(), this->rig_target_[o.frame].data(),
                                     this->bow_.data()};
       Eigen::Vector2d r_a, r_j;
@@ -303,9 +336,12 @@ TYPED_TEST(CornerCostTest, RigJacobiansMatchAutomaticDifferentiation) {
       Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor> dcr_a, dcr_j, drt_a, drt_j;
       Eigen::Matrix<double, 2, kBowSize, Eigen::RowMajor> db_a, db_j;
       double* jac_a[] = {dp_a.data(), dcr_a.data(), drt_a.data(), db_a.data()};
-      double* jac_j[] = {dp_j.data(), dcr_j.data(), drt_j.data(), db_j.data()};
+      double* jac_j[] = {dcr_j.data(), drt_j.data(), db_j.data()};
       ASSERT_TRUE(analytic.Evaluate(parameters, r_a.data(), jac_a));
-      ASSERT_TRUE(reference.Evaluate(parameters, r_j.data(), jac_j));
+      ASSERT_TRUE(reference.Evaluate(parameters + 1, r_j.data(), jac_j));
+      const Eigen::Vector3d Xc = eigen_transform(
+          this->cam_rig_.data(), eigen_transform(this->rig_target_[o.frame].data(), bent(X, B, this->bow_.data())));
+      ASSERT_TRUE(intrinsics_jacobian<Camera>(params, Xc, o.uv, dp_j));
       EXPECT_LT((r_a - r_j).norm(), kResidualTolerancePx);
       EXPECT_LE((dp_a - dp_j).cwiseAbs().maxCoeff(), kJacobianTolerance * dp_j.cwiseAbs().maxCoeff())
           << "d r / d params at frame " << o.frame << " point " << o.point;

@@ -21,9 +21,8 @@ import numpy as np
 
 from .. import __version__
 from ..bow import bow_text
-from ..calib.output import closed_form_line
 from ..calib.result import CalibrationResult
-from ..correction_field import field_text, is_control_value
+from ..correction_field import closed_form_line, field_text, is_control_value
 from ..covered import COVERED_PX
 from . import figures
 from .assess import REGIONS, RINGS, Assessment, assess

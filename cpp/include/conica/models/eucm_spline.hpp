@@ -42,6 +42,7 @@
 #include <cmath>
 #include <initializer_list>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include "conica/models/detail/bspline.hpp"
@@ -251,7 +252,18 @@ class SplinedEUCM {
       if (!taken) break;
       q = next_q, residual = next_residual, ray = next_ray, d_ray_d_q = next_d_ray, d_residual_d_q = next_d_residual;
     }
-    if (!converged || !valid(ray)) return invalid_ray(ray);
+    if (!converged) return invalid_ray(ray);
+    if constexpr (!std::is_floating_point_v<Scalar>) {
+      // A Jet's derivatives come from one Newton step from the solution's
+      // value alone, d q = -(d residual / d q)^-1 d residual (the implicit
+      // function), not from the iterates' history, whose cancellation leaves
+      // rounding; in floating point the step would move q by less than the tolerance.
+      const Vec2<Scalar> at(Scalar(detail::scalar_part(q[0])), Scalar(detail::scalar_part(q[1])));
+      if (!residual_at(at, uv, ray, residual, d_ray_d_q, d_residual_d_q)) return invalid_ray(ray);
+      const Vec2<Scalar> next_q = at - solve22(d_residual_d_q, residual);
+      if (!residual_at(next_q, uv, ray, residual, d_ray_d_q, d_residual_d_q)) return invalid_ray(ray);
+    }
+    if (!valid(ray)) return invalid_ray(ray);
     // uv = q + d(q), so d q / d uv = (d residual / d q)^-1 at the solution.
     if (d_ray_d_uv) *d_ray_d_uv = d_ray_d_q * inverse22(d_residual_d_q);
     return true;
