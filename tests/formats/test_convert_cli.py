@@ -4,7 +4,9 @@ without --force, never the input, nothing written on an error)."""
 
 from __future__ import annotations
 
+import json
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -50,6 +52,23 @@ def test_fit_to_kb4_for_ros(tmp_path, capsys):
     printed = capsys.readouterr().out
     assert "eucm -> kb4 (fitted) over 92.5 deg" in printed and "worst" in printed
     assert read_cameras(out)[1][0].camera.model == "kb4"
+
+
+@pytest.mark.parametrize("model", list(conica.MODELS))
+def test_every_model_a_format_cannot_hold_is_refused_with_its_nearest(model, tmp_path, capsys):
+    # Every registered model, the splined one included, names a model the format holds.
+    fixture = json.loads((Path(__file__).resolve().parents[1] / "fixtures" / "models.json").read_text())
+    sample = fixture["models"][model]["samples"][0]
+    source = tmp_path / "camera.yaml"
+    conica.save(conica.MODELS[model].from_params(sample["params"], size=sample["size"]), source)
+    out = tmp_path / "cam.yaml"
+    code = main(["convert", str(source), "--to", "kalibr", "--out", str(out)])
+    err = capsys.readouterr().err
+    if model in ("eucm", "ucm", "ds", "kb4", "pinhole", "fov", "ucmd"):
+        assert code == 0 or "kalibr cannot hold" in err
+    else:
+        assert code == 2 and f"kalibr cannot hold a {model} camera" in err and "--model eucm" in err
+        assert not out.exists()
 
 
 def test_a_format_that_cannot_hold_the_model_is_refused_and_nothing_written(tmp_path, capsys):

@@ -37,6 +37,8 @@ _NEAREST = {
     "kb4": ("eucm", "ds", "fov", "ucm", "ucmd", "pinhole"),
     "fov": ("kb4", "eucm", "ds", "ucm", "ucmd", "pinhole"),
     "pinhole": ("kb4", "eucm", "ds", "ucmd", "ucm", "fov"),
+    # No other tool's file holds conica's splined model; its closed form is EUCM.
+    "eucm_spline": ("eucm", "ds", "kb4", "ucm", "ucmd", "fov", "pinhole"),
 }
 
 
