@@ -7,14 +7,13 @@ the line on the closed-form EUCM a calibration fits beside it.
 
 from __future__ import annotations
 
-from typing import Dict, List, Mapping
+from typing import Dict, Mapping
 
 import numpy as np
 
 from .models import MODELS, CameraModel
 
-__all__ = ["CLOSED_FORM_FILE", "is_control_value", "listed_params", "field_size_px", "field_text",
-           "closed_form_line"]
+__all__ = ["CLOSED_FORM_FILE", "is_control_value", "field_size_px", "field_text", "closed_form_line"]
 
 #: The prefixes of the control values' names (du_I_J, dv_I_J).
 CONTROL_PREFIXES = ("du_", "dv_")
@@ -26,11 +25,6 @@ CLOSED_FORM_FILE = "camera_eucm.yaml"
 def is_control_value(name: str) -> bool:
     """Whether ``name`` is a control value of a correction field."""
     return name.startswith(CONTROL_PREFIXES)
-
-
-def listed_params(camera: CameraModel) -> List[str]:
-    """The parameters a table lists one by one: all but the control values."""
-    return [n for n in camera.param_names if not is_control_value(n)]
 
 
 def field_size_px(camera: CameraModel, rays: int = 4000) -> Dict[str, float]:
