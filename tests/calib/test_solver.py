@@ -173,8 +173,11 @@ def test_exact_corners_from_a_perturbed_start_give_the_truth(model):
     r = solve(model, views, lens.start, perturbed(views.poses, 103), loss="none")
     assert r["converged"], r["message"]
     truth = np.array(lens.truth)
-    # A parameter whose truth is 0 (eucm_spline's control values, in pixels) to within PARAM_REL_TOL.
-    np.testing.assert_allclose(r["params"], truth, rtol=PARAM_REL_TOL, atol=PARAM_REL_TOL)
+    # A parameter whose truth is 0 (eucm_spline's control values, in pixels) to within PARAM_REL_TOL,
+    # every other one relatively.
+    zero = truth == 0
+    np.testing.assert_allclose(r["params"][~zero], truth[~zero], rtol=PARAM_REL_TOL, atol=0)
+    np.testing.assert_allclose(r["params"][zero], 0.0, rtol=0, atol=PARAM_REL_TOL)
     assert angle_between(r["poses"][:, :4], views.poses[:, :4]).max() < POSE_REL_TOL
     t_err = np.linalg.norm(r["poses"][:, 4:] - views.poses[:, 4:], axis=1)
     assert (t_err <= POSE_REL_TOL * np.linalg.norm(views.poses[:, 4:], axis=1)).all()

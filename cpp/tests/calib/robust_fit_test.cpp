@@ -134,7 +134,7 @@ TYPED_TEST(RobustFitTest, NoisyCornersWithOutliersAndAMislabelledView) {
 // flagged, and the last (non-robust) solve on the inliers gives the truth.
 TYPED_TEST(RobustFitTest, ExactCornersWithOutliersGiveTheTruth) {
   using Camera = TypeParam;
-  // Parameters: relative, and absolute for those below 1 (a zero truth:
+  // Parameters: relative, and absolute for a zero truth (
   // eucm_spline's control values, in pixels).
   constexpr double kParamRelTolerance = 1e-6;
   const CalibCamera cam = CameraFor<Camera>::get();
@@ -149,7 +149,8 @@ TYPED_TEST(RobustFitTest, ExactCornersWithOutliersGiveTheTruth) {
   }
   const std::vector<double> params = params_of(fit.solution.cameras[0]);
   for (int i = 0; i < Camera::kNumParams; ++i) {
-    EXPECT_NEAR(params[i], cam.truth[i], kParamRelTolerance * std::max(std::abs(cam.truth[i]), 1.0))
+    EXPECT_NEAR(params[i], cam.truth[i],
+                cam.truth[i] == 0 ? kParamRelTolerance : kParamRelTolerance * std::abs(cam.truth[i]))
         << Camera::kParamNames[i];
   }
   EXPECT_EQ(fit.threshold_px[0], robust_options().min_outlier_px);  // no noise: the floor

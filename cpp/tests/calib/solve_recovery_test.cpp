@@ -3,7 +3,6 @@
 // standard deviations.
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -24,7 +23,7 @@ constexpr int kFrames = 20;
 // Exact corners: the optimum is the truth, and Ceres stops once its steps are
 // ~1e-8 of the parameters, past which Gauss-Newton's quadratic convergence
 // leaves errors far below these.
-// Parameters: relative, and absolute for those below 1 (a zero truth:
+// Parameters: relative, and absolute for a zero truth (
 // eucm_spline's control values, in pixels).
 constexpr double kParamRelTolerance = 1e-6, kPoseRelTolerance = 1e-6, kRotationTolerance = 1e-6;
 constexpr double kExactRmsPx = 1e-6;
@@ -57,7 +56,8 @@ TYPED_TEST(SolveRecoveryTest, ExactCornersOfABowedBoardGiveTheTruthAndTheBow) {
   ASSERT_TRUE(r.converged) << r.message;
   const std::vector<double> params = params_of(r.cameras[0]);
   for (int i = 0; i < Camera::kNumParams; ++i) {
-    EXPECT_NEAR(params[i], cam.truth[i], kParamRelTolerance * std::max(std::abs(cam.truth[i]), 1.0))
+    EXPECT_NEAR(params[i], cam.truth[i],
+                cam.truth[i] == 0 ? kParamRelTolerance : kParamRelTolerance * std::abs(cam.truth[i]))
         << Camera::kParamNames[i];
   }
   ASSERT_EQ(r.bow.size(), 1u);
@@ -102,7 +102,8 @@ TYPED_TEST(SolveRecoveryTest, ExactCornersFromAPerturbedStartGiveTheTruth) {
   ASSERT_TRUE(r.converged) << r.message;
   const std::vector<double> params = params_of(r.cameras[0]);
   for (int i = 0; i < Camera::kNumParams; ++i) {
-    EXPECT_NEAR(params[i], cam.truth[i], kParamRelTolerance * std::max(std::abs(cam.truth[i]), 1.0))
+    EXPECT_NEAR(params[i], cam.truth[i],
+                cam.truth[i] == 0 ? kParamRelTolerance : kParamRelTolerance * std::abs(cam.truth[i]))
         << Camera::kParamNames[i];
   }
   ASSERT_EQ(r.T_rig_target.size(), views.poses.size());

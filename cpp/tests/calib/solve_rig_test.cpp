@@ -29,7 +29,7 @@ using conica::calib::Solution;
 using conica::calib::SolveOptions;
 
 // Exact corners: as solve_recovery_test.cpp.
-// Parameters: relative, and absolute for those below 1 (a zero truth:
+// Parameters: relative, and absolute for a zero truth (
 // eucm_spline's control values, in pixels).
 constexpr double kParamRelTolerance = 1e-6, kPoseRelTolerance = 1e-6, kRotationTolerance = 1e-6;
 constexpr double kExactRmsPx = 1e-6;
@@ -94,7 +94,7 @@ void expect_intrinsics(const conica::AnyCamera<double>& got, const char* which) 
   ASSERT_TRUE(std::holds_alternative<Camera>(got)) << which;
   const std::vector<double> params = params_of(got);
   for (int i = 0; i < Camera::kNumParams; ++i) {
-    EXPECT_NEAR(params[i], c.truth[i], kParamRelTolerance * std::max(std::abs(c.truth[i]), 1.0))
+    EXPECT_NEAR(params[i], c.truth[i], c.truth[i] == 0 ? kParamRelTolerance : kParamRelTolerance * std::abs(c.truth[i]))
         << which << " " << Camera::kParamNames[i];
   }
 }

@@ -156,10 +156,18 @@ def _bow_effect(fit: Fit, obs: Observations, fixed: Tuple[str, ...]) -> Optional
     solve fails."""
     try:
         flat = least_squares(fit.camera, fit.poses, obs, fit.status == 0, fit, fixed=fixed)
-        covered = covered_mask(*diff_grid(obs.image_size, DIFF_COLUMNS), [obs.flat()[2][fit.status == 0]])
-        d = projection_diff(flat.camera, fit.camera, DIFF_COLUMNS, fit_on=covered)
+        return _covered_difference(flat.camera, fit, obs)
     except ValueError:  # InputError or a corner that does not project from the start
         return None
+
+
+def _covered_difference(camera: CameraModel, fit: Fit, obs: Observations) -> Dict[str, float]:
+    """How far ``camera`` projects from ``fit``'s camera at infinity after the
+    best rotation, over the region ``fit``'s inlier corners cover
+    (:mod:`conica.covered`; :func:`conica.diff.projection_diff`): median,
+    95th percentile, the rotation and the covered pixels of the grid."""
+    covered = covered_mask(*diff_grid(obs.image_size, DIFF_COLUMNS), [obs.flat()[2][fit.status == 0]])
+    d = projection_diff(camera, fit.camera, DIFF_COLUMNS, fit_on=covered)
     stats = diff_statistics(d, covered)
     return {"median_px": stats["median_px"], "p95_px": stats["p95_px"], "rotation_deg": d.rotation_deg,
             "covered_pixels": stats["pixels"]}
@@ -168,22 +176,16 @@ def _bow_effect(fit: Fit, obs: Observations, fixed: Tuple[str, ...]) -> Optional
 def _closed_form(fit: Fit, obs: Observations) -> Tuple[Optional[CameraModel], Optional[Dict[str, float]]]:
     """The EUCM camera fitted to ``fit``'s camera over the field its inlier
     corners cover (:func:`~conica.calib.initial.fit_model`), and how far the
-    two project apart at infinity after the best rotation over the covered
-    region, as :func:`_bow_effect` measures; (None, None) where the fit fails."""
-    used = obs.flat()[2][fit.status == 0]
-    rays, ok = fit.camera.unproject(used)
+    two project apart (:func:`_covered_difference`); (None, None) where the fit fails."""
+    rays, ok = fit.camera.unproject(obs.flat()[2][fit.status == 0])
     if not ok.any():
         return None, None
     angle = float(np.arccos(np.clip(rays[ok, 2], -1.0, 1.0)).max())
     try:
         eucm = fit_model("eucm", fit.camera, angle)
-        covered = covered_mask(*diff_grid(obs.image_size, DIFF_COLUMNS), [used])
-        d = projection_diff(eucm, fit.camera, DIFF_COLUMNS, fit_on=covered)
+        return eucm, _covered_difference(eucm, fit, obs)
     except ValueError:  # the fit left EUCM's domain, or no covered pixel projects
         return None, None
-    stats = diff_statistics(d, covered)
-    return eucm, {"median_px": stats["median_px"], "p95_px": stats["p95_px"], "rotation_deg": d.rotation_deg,
-                  "covered_pixels": stats["pixels"]}
 
 
 def _first(skipped: Dict[str, str], count: int = 3) -> str:
