@@ -11,7 +11,8 @@ add_executable(conica_calib_tests
   solve_options_test.cpp
   solve_errors_test.cpp
   robust_fit_test.cpp
-  solve_rig_test.cpp)
+  solve_rig_test.cpp
+  camera_cache_test.cpp)
 target_link_libraries(conica_calib_tests PRIVATE conica::calib conica_test_fixtures GTest::gtest_main)
 target_compile_options(conica_calib_tests PRIVATE ${CONICA_WARNINGS})
 
