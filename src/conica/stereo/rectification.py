@@ -80,8 +80,10 @@ def rectifying_rotation(rig: Rig, left: str, right: str) -> Tuple[np.ndarray, np
 
 def _default_focal(cameras: Sequence[CameraModel]) -> float:
     """Pixels per unit (per radian on angular axes) near the axis: the mean of
-    the cameras' horizontal focal lengths, so the views keep their resolution there."""
-    return float(np.mean([c.params[0] for c in cameras]))
+    the cameras' du/dx on their optical axis, so the views keep their
+    resolution there. That is fu for most models, not for all: UCM's and
+    UCM-D's is fu / (1 + xi) (eq. 6 near the axis)."""
+    return float(np.mean([c.project(np.array([0.0, 0.0, 1.0]), jacobians=True)[2][0, 0] for c in cameras]))
 
 
 def rectify_pair(rig: Rig, left: Optional[str] = None, right: Optional[str] = None, kind: str = "pinhole", *,
