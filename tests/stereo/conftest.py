@@ -1,5 +1,6 @@
 """The jy stereo pair (../shared/data/opencv_fisheye_stereo_jy, 34 pairs):
-its rig calibrated once per session (kb4, as docs/results.md) and the
+its rig calibrated once per session (UCM-D, as docs/results.md: the
+parametric model whose contiguous halves of jy agree best) and the
 detected corners of both cameras by pair name; skipped without the data."""
 
 import os
@@ -24,7 +25,7 @@ def jy():
     """(rig, {pair name: (left Frame, right Frame)}) of the jy data."""
     if not (JY / "left").is_dir() or not (JY / "right").is_dir():
         pytest.skip(f"no jy stereo data in {JY}")
-    rig = calibrate_rig({"left": [JY / "left"], "right": [JY / "right"]}, JY_BOARD, "kb4", quiet=True,
+    rig = calibrate_rig({"left": [JY / "left"], "right": [JY / "right"]}, JY_BOARD, "ucmd", quiet=True,
                         log=lambda message: None).rig
     left, right = (load_observations([JY / side], JY_BOARD, quiet=True, log=lambda m: None) for side in
                    ("left", "right"))

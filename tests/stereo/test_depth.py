@@ -8,7 +8,7 @@ import pytest
 from plane_scene import render, texture, true_range
 from test_rectification import R_RIGHT_LEFT, T_RIGHT_LEFT, scene, synthetic_rig
 
-from conica.geometry.triangulation import triangulate_optimal
+from conica.geometry.triangulation import reprojection_errors, triangulate_optimal
 from conica.stereo import SgbmSettings, depth_from_pair, range_from_disparity, rectify_pair
 from conica.transforms import pose_rotation
 
@@ -78,23 +78,44 @@ def test_dense_range_of_a_rendered_plane_against_the_truth(plane_pair, kind):
 
 
 JY_PAIR = "stereo_pair_025.jpg"  # the board about 0.58 m away: within the default 128 disparities
+#: A corner pair whose triangulated point reprojects farther than this (px) from it in either image is a
+#: false detection (10 sigma of the jy corners' 0.3 px): pair 027's corner 0 lies 8 px off in one image.
+EPIPOLAR_PX = 3.0
 
 
-def test_jy_corners_give_the_square_and_the_dense_range(jy):
-    rig, pairs = jy
-    left, right = pairs[JY_PAIR]
+def triangulated_square(rig, left, right):
+    """The mean side (m) between neighbouring triangulated corners of a jy
+    pair, over the corner pairs that pass the epipolar check, and the
+    triangulation with the check's mask."""
     common, ia, ib = np.intersect1d(left.ids, right.ids, return_indices=True)
     ra, _ = rig.cameras[0].unproject(left.corners_px[ia])
     rb, _ = rig.cameras[1].unproject(right.corners_px[ib])
     T = rig.T_cam_cam("right", "left")
     tri = triangulate_optimal(ra, rb, pose_rotation(T), T[4:])
-    assert tri.valid.all()
+    ea, eb = reprojection_errors(rig.cameras[0], left.corners_px[ia], rig.cameras[1], right.corners_px[ib],
+                                 tri.X_a, pose_rotation(T), T[4:])
+    consistent = np.maximum(ea, eb) <= EPIPOLAR_PX
     grid = np.full((6 * 8, 3), np.nan)
-    grid[common] = tri.X_a
+    grid[common[consistent]] = tri.X_a[consistent]
     grid = grid.reshape(6, 8, 3)
     sides = np.concatenate([np.linalg.norm(np.diff(grid, axis=a), axis=-1).ravel() for a in (0, 1)])
-    assert abs(np.nanmean(sides) / 0.0244 - 1) <= SQUARE_TOLERANCE  # the board's 24.4 mm (data README)
+    return float(np.nanmean(sides)), tri, ia, consistent
 
+
+def test_every_jy_pair_gives_the_square(jy):
+    rig, pairs = jy
+    squares = {name: triangulated_square(rig, *pair)[0] for name, pair in pairs.items()}
+    off = {name: f"{100 * (s / 0.0244 - 1):+.2f} %" for name, s in squares.items() if abs(s / 0.0244 - 1) > 0.005}
+    assert len(squares) == 34 and not off, off  # the board's 24.4 mm (data README), the issue's 0.5 %
+    _, _, _, consistent = triangulated_square(rig, *pairs["stereo_pair_027.jpg"])
+    assert (~consistent).sum() == 1  # its false corner, and only it, fails the check
+
+
+def test_jy_corners_give_the_dense_range(jy):
+    rig, pairs = jy
+    left, right = pairs[JY_PAIR]
+    _, tri, ia, _ = triangulated_square(rig, left, right)
+    assert tri.valid.all()
     pair = rectify_pair(rig, kind="equirect")
     result = depth_from_pair(pair, cv2.imread(left.name), cv2.imread(right.name))
     uv = left.corners_px[ia].astype(np.float32)

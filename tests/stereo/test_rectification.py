@@ -87,7 +87,7 @@ def jy_row_differences(rig, pairs, kind):
     return np.abs(np.concatenate(diffs))
 
 
-@pytest.mark.parametrize("kind", ["equirect", "cylindrical"])
+@pytest.mark.parametrize("kind", ["pinhole", "equirect", "cylindrical"])
 def test_jy_rows_agree_within_the_issue_bounds(jy, kind):
     rig, pairs = jy
     assert len(pairs) == 34
@@ -97,8 +97,16 @@ def test_jy_rows_agree_within_the_issue_bounds(jy, kind):
     assert np.percentile(d, 95) <= P95_BOUND_PX
 
 
-def test_jy_pinhole_rows(jy):
-    # The pinhole views magnify the border (1 / cos^2 of the angle): the median meets the bound; the 95th
-    # percentile is reported in docs/results.md (0.81 px at the default focal length), not asserted.
-    rig, pairs = jy
-    assert np.median(jy_row_differences(rig, pairs, "pinhole")) <= MEDIAN_BOUND_PX
+def test_the_default_focal_is_the_cameras_own_near_the_axis():
+    """A pixel of the views spans what a pixel of the cameras spans at their
+    axes. UCM's fu is not that: eq. 6 gives m = x / (z + xi rho), which is
+    x / ((1 + xi) z) near the axis, so fu 600 with xi 1 is 300 px per unit
+    there (and a 6-pixel step of 0.01 rad in the views must be 3 pixels)."""
+    ucm = [conica.UCM(fu=600.0, fv=600.0, u0=640.0, v0=400.0, xi=1.0, size=(1280, 800)) for _ in range(2)]
+    pose = np.concatenate([quaternion_from_rotation(np.eye(3)), [-0.1, 0.0, 0.0]])
+    rig = Rig(["left", "right"], ucm, np.stack([make_pose(np.eye(3), np.zeros(3)), pose]))
+    for kind in ("pinhole", "equirect"):
+        view = rectify_pair(rig, kind=kind, maps=False).views[0]
+        uv, ok = view.project(np.array([[0.0, 0.0, 1.0], [0.01, 0.0, 1.0]]))
+        assert ok.all()
+        assert abs((uv[1, 0] - uv[0, 0]) / 0.01 - 300.0) < 0.01, (kind, uv)
