@@ -14,9 +14,13 @@ from conica.calib.rig_calibrate import calibrate_rig_observations, start_extrins
 from conica.errors import CalibrationError
 from conica.transforms import compose, inverse, rotation_from_quaternion
 
-#: The issue asks 0.01 deg; measured here 0.019-0.039 deg over seeds 7-9 of
-#: the pair: 0.03 deg moves a 300 px lens' image by 0.16 px, about as far as
-#: its principal point is known from these views, with which it trades off.
+#: The issue asks 0.01 deg; these 60 views of a 54-corner board at 0.3 px
+#: determine the rotation to 0.038 deg RMS (the rig solve's own covariance),
+#: and the error is that size (0.016-0.039 deg over seeds 7-9): the
+#: cameras' principal points, which trade with the rotation, are known to
+#: about 0.15 px from them. 0.01 deg takes about 700 views
+#: (benchmarks/rig_accuracy.py, docs/results.md "Rig extrinsics against the
+#: truth"); the covariance test below holds the error to what the data say.
 ROTATION_TOL_DEG = 0.1
 
 
