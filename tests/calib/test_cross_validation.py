@@ -245,3 +245,30 @@ def test_a_rig_is_not_cross_validated(tmp_path, capsys):
     assert main(["calibrate", "--rig", f"l={tmp_path}", f"r={tmp_path}", "--out", str(out), "--cross-validate"]) == 2
     assert "--cross-validate calibrates one camera" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_the_halves_are_checked_by_default_and_do_not_hide_the_residuals():
+    """Without --cross-validate, 16 frames or more of a closed-form model are
+    cross-validated by halves for that model alone. UCM on the strong KB4
+    lens inflates its own uncertainty with its residuals (sigma 0.78 px from
+    0.2 px of noise), so its halves differ by only about 1.5 times it: the
+    residual check must still call the misfit."""
+    result = calibrate(views(STRONG_KB4, 16, 3, 0.2), model="ucm", log=quiet)
+    assert [r["model"] for r in result.cross_validation["models"]] == ["ucm"]
+    assert result.cross_validation["split"] == "halves"
+    reasons = assess(result).reasons
+    assert any("times the corner noise estimated from neighbouring corners" in r for r in reasons), reasons
+
+
+def test_no_automatic_check_below_16_frames_for_the_splined_model_or_when_asked(tmp_path):
+    assert calibrate(views(EUCM, 15, 4, 0.2), model="eucm", log=quiet).cross_validation is None
+    assert calibrate(views(EUCM, 16, 4, 0.2), model="eucm", cross_validate=None, log=quiet).cross_validation is None
+    folder = tmp_path / "in"
+    folder.mkdir()
+    write_corners_json(views(EUCM, 16, 4, 0.2), folder / "corners.json")
+    out = tmp_path / "out"
+    assert main(["calibrate", str(folder / "corners.json"), "--out", str(out), "--quiet", "--no-cross-validate"]) == 0
+    assert not (out / "cross_validation.json").exists()
+    assert main(["calibrate", str(folder / "corners.json"), "--out", str(out), "--quiet", "--force"]) == 0
+    doc = json.loads((out / "cross_validation.json").read_text())
+    assert [r["model"] for r in doc["models"]] == ["eucm"] and "misfit" not in (out / "report.txt").read_text()

@@ -13,7 +13,8 @@ import pytest
 from calib_data import shared_data
 
 from conica import Checkerboard
-from conica.calib.calibrate import calibrate_observations, load_observations
+from conica.calib.calibrate import calibrate, calibrate_observations, load_observations
+from conica.report.assess import assess
 
 pytestmark = pytest.mark.slow
 
@@ -71,6 +72,23 @@ def test_jy_left_eucm_within_ten_percent_of_kb4(jy):
     obs, kb4 = jy
     eucm = calibrate_observations(obs, "eucm")
     assert eucm.rms_px <= 1.10 * kb4.rms_px
+
+
+def test_jy_left_by_default_eucm_is_called_a_lower_bound_and_ucmd_is_not(jy):
+    """The contiguous halves of jy left differ by about 4 times their combined
+    uncertainty with EUCM, by less than it with UCM-D (docs/results.md,
+    "Cross-validation on real data"; mrcal's OPENCV8 likewise on the same
+    corners, issue 14). The residuals alone do not tell (EUCM's are 1.3
+    times the neighbour noise, below NOISE_RATIO): the default calibration's
+    automatic halves must, and must not flag UCM-D."""
+    obs, _ = jy
+    eucm = calibrate(obs, model="eucm", log=lambda m: None)
+    assert eucm.cross_validation["models"][0]["pairs"][0]["covered"]["ratio"] > 2.0
+    a = assess(eucm)
+    assert a.verdict != "good" and any("lower bound dominated by model error" in r for r in a.reasons)
+    ucmd = calibrate(obs, model="ucmd", log=lambda m: None)
+    assert ucmd.cross_validation["models"][0]["pairs"][0]["covered"]["ratio"] < 1.0
+    assert assess(ucmd).misfit is None
 
 
 @pytest.mark.parametrize("folder, cols, rows, square", [

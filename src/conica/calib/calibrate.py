@@ -24,7 +24,10 @@
    groups of a group file) calibrated each by itself with every model of
    step 4 (the calibrated one alone without ``compare``), and every pair's
    projection difference against the combined uncertainty
-   (:mod:`conica.calib.cross_validation`, ``result.cross_validation``).
+   (:mod:`conica.calib.cross_validation`, ``result.cross_validation``). By
+   default (``AUTOMATIC``) the halves for the calibrated model alone, where
+   it is closed-form and at least ``AUTOMATIC_MIN_FRAMES`` frames were
+   used: the report's check that the uncertainty describes the error.
 6. Results: the camera, the standard deviations of its parameters, the
    residual statistics (Table I), per-frame errors; written to a folder as
    one transaction by :func:`conica.calib.output.write_results` when ``out``
@@ -54,7 +57,7 @@ from ..targets import Checkerboard
 from .board_check import check_target
 from .compare import DEFAULT_FOLDS, choose_model, compare_models
 from .corners_io import CORNER_SUFFIXES, read_corner_files
-from .cross_validation import HALVES, Group, cross_validation_doc, halves, read_groups
+from .cross_validation import AUTOMATIC, AUTOMATIC_MIN_FRAMES, HALVES, Group, cross_validation_doc, halves, read_groups
 from .extract import extract_corners, warn_to_stderr
 from .fit import STATUS_NAMES, Fit, least_squares
 from .images import list_inputs
@@ -255,7 +258,7 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
               compare: Sequence[str] = (), folds: Optional[int] = None, fixed: Fixed = None,
               dsc: Optional[PathLike] = None, jobs: Optional[int] = None, quiet: bool = False,
               use_cache: bool = True, refine: bool = False, bow: bool = True,
-              cross_validate: Optional[PathLike] = None,
+              cross_validate: Optional[PathLike] = AUTOMATIC,
               log: Callable[[str], None] = warn_to_stderr) -> CalibrationResult:
     """Calibrates ``model`` from images, folders of images or corner files.
 
@@ -285,8 +288,9 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
     bow : solve a planar board's out-of-plane bow with everything else, where
         the views determine it (:mod:`conica.bow`; ``result.bow``,
         ``result.bow_effect``); False: the board is taken as flat
-    cross_validate : ``"halves"`` or a group file (module text, step 5):
-        ``result.cross_validation``, written as cross_validation.json
+    cross_validate : ``"halves"``, a group file, ``"auto"`` (the default) or
+        None (module text, step 5): ``result.cross_validation``, written as
+        cross_validation.json
     """
     auto = model == AUTO
     candidates = list(compare or CLOSED_FORM_MODELS) if auto else [model, *compare]
@@ -296,14 +300,14 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
         fixed = {name: list(fixed) for name in candidates}
     for name in set(candidates):
         fixed_parameters(name, fixed, model)
-    given = ([] if isinstance(inputs, Observations) else list(inputs)) + (
-        [cross_validate] if cross_validate is not None and str(cross_validate) != HALVES else [])
+    group_file = cross_validate is not None and str(cross_validate) not in (HALVES, AUTOMATIC)
+    given = ([] if isinstance(inputs, Observations) else list(inputs)) + ([cross_validate] if group_file else [])
     if out is not None:
         check_output(out, force, inputs=given)
     obs = _usable(inputs, log) if isinstance(inputs, Observations) else load_observations(
         inputs, board, dsc=dsc, jobs=jobs, quiet=quiet, use_cache=use_cache, log=log)
     groups = None
-    if cross_validate is not None and str(cross_validate) != HALVES:
+    if group_file:
         groups = read_groups(cross_validate, obs, MIN_FRAMES)
     passes = []
     if refine:
@@ -327,8 +331,11 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
             result.comparison = compare_models(obs, compare, folds=folds, fixed=fixed, calibrated=model,
                                                seeds=seeds)
     result.passes = passes
+    models = list(dict.fromkeys([result.camera.model, *(candidates if auto else compare)]))
+    if str(cross_validate) == AUTOMATIC:
+        cheap = result.camera.model in CLOSED_FORM_MODELS and result.frames_used >= AUTOMATIC_MIN_FRAMES
+        cross_validate, models = (HALVES if cheap else None), [result.camera.model]
     if cross_validate is not None:
-        models = list(dict.fromkeys([result.camera.model, *(candidates if auto else compare)]))
         split = HALVES if groups is None else f"groups of {cross_validate}"
         result.cross_validation = _cross_validate(obs, result, groups, models, fixed, result.camera.model, split, bow)
     if out is not None:

@@ -51,11 +51,23 @@ from ..uncertainty import uncertainty_map
 from .observations import Observations
 from .result import CalibrationResult
 
-__all__ = ["HALVES", "Group", "halves", "read_groups", "cross_validation_doc", "cross_validation_json",
+__all__ = ["HALVES", "AUTOMATIC", "AUTOMATIC_MIN_FRAMES",
+           "Group", "halves", "read_groups", "cross_validation_doc", "cross_validation_json",
            "cross_validation_table", "median_covered_px", "CROSS_VALIDATION_COLUMNS"]
 
 #: The ``cross_validate`` value that splits the used frames into two contiguous halves.
 HALVES = "halves"
+#: The ``cross_validate`` value of a calibration by default: the halves for
+#: the calibrated model alone where that check is cheap and can tell, that is
+#: a closed-form model (``conica.CLOSED_FORM_MODELS``: a few tenths of a
+#: second per half; the splined model's solves take tens of seconds) and at
+#: least :data:`AUTOMATIC_MIN_FRAMES` frames used; no cross-validation
+#: otherwise. Without it a stiff model's uncertainty, which propagates corner
+#: noise only, can look good where the halves differ by 4 times it (EUCM on
+#: opencv_fisheye_stereo_jy/left, docs/results.md).
+AUTOMATIC = "auto"
+#: Used frames below which the automatic check is not run: 8 per half.
+AUTOMATIC_MIN_FRAMES = 16
 #: Grid columns of the differences and uncertainties (conica diff's default).
 CROSS_VALIDATION_COLUMNS = 64
 PathLike = Union[str, os.PathLike]

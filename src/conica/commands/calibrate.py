@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..calib.calibrate import AUTO, calibrate
 from ..calib.compare import DEFAULT_FOLDS, comparison_table
-from ..calib.cross_validation import HALVES, cross_validation_table
+from ..calib.cross_validation import AUTOMATIC, AUTOMATIC_MIN_FRAMES, HALVES, cross_validation_table
 from ..calib.output import frame_table, summary, written_files
 from ..calib.rig_calibrate import calibrate_rig
 from ..calib.rig_output import rig_summary
@@ -75,7 +75,7 @@ def _rig_models(text: str, cameras: list):
 def run_rig(args: argparse.Namespace) -> int:
     if args.inputs:
         raise InputError("with --rig, give each camera's images as NAME=DIR, not as IMAGES_OR_DIRS")
-    if args.cross_validate is not None:
+    if args.cross_validate not in (None, AUTOMATIC):
         raise InputError("--cross-validate calibrates one camera; calibrate each camera of the rig by itself to "
                          "cross-validate it")
     board = _board(args)
@@ -159,14 +159,18 @@ def register(sub) -> None:
                         "corner per model)")
     p.add_argument("--folds", type=int, default=DEFAULT_FOLDS, help="cross-validation folds for --compare and "
                                                                      "--model auto (default: %(default)s)")
-    p.add_argument("--cross-validate", nargs="?", const=HALVES, metavar="halves|GROUPS",
+    p.add_argument("--cross-validate", nargs="?", const=HALVES, default=AUTOMATIC, metavar="halves|GROUPS",
                    help="after the calibration, calibrate parts of the frames each by itself (every model of "
                         "--compare, else the calibrated one) and write DIR/cross_validation.json: the projection "
                         "difference at infinity between the parts after the best rotation, over the region their "
                         "corners cover and the whole image, against their combined uncertainty. 'halves' (the "
                         "default): the used frames' first and second half in file order; GROUPS: a file of one "
                         "group a line (image names or globs), every pair of groups compared. Give it after the "
-                        "images, or as --cross-validate=halves")
+                        "images, or as --cross-validate=halves. Without it, the halves are cross-validated for "
+                        f"the calibrated model alone when it has a closed form and at least {AUTOMATIC_MIN_FRAMES} "
+                        "frames are used, so that the report can say whether the uncertainty describes the error")
+    p.add_argument("--no-cross-validate", dest="cross_validate", action="store_const", const=None,
+                   help="no cross-validation, not even the automatic one")
     p.add_argument("--fix", metavar="P1,P2,...|none",
                    help="parameters to hold at their initial value (default: the pinhole's k4,k5,k6; "
                         "'none' frees all)")

@@ -15,15 +15,18 @@ pixels that have a ray. The verdict is the worst of:
 * **good** otherwise.
 
 Model misfit is when the projection uncertainty, which propagates corner
-noise only, is a lower bound dominated by model error. Its evidence, in
-this order:
+noise only, is a lower bound dominated by model error. Its evidence, the
+first of these that holds:
 
-1. the cross-validation (``result.cross_validation``, when computed): the
-   calibrated model's median covered difference between the groups is above
-   :data:`MISFIT_RATIO` times their median combined uncertainty;
-2. without one, the residuals: their per-axis deviation is above
-   :data:`NOISE_RATIO` times the corner noise estimated from neighbouring
-   corners (:func:`neighbour_noise_px`).
+1. the cross-validation (``result.cross_validation``: asked for, or the
+   calibration's automatic halves): the calibrated model's median covered
+   difference between the groups is above :data:`MISFIT_RATIO` times their
+   median combined uncertainty;
+2. the residuals: their per-axis deviation is above :data:`NOISE_RATIO`
+   times the corner noise estimated from neighbouring corners
+   (:func:`neighbour_noise_px`). A model whose error inflates its residuals
+   also inflates its uncertainty, which can then cover the halves'
+   difference: the residuals still tell.
 
 The verdict then says so and recommends a more flexible model: the one of
 the cross-validation with the lowest covered difference, or a
@@ -152,17 +155,16 @@ def misfit(result: CalibrationResult, noise_px: Optional[float]) -> Tuple[Option
     """``(evidence, advice)`` of model misfit (module text), ``(None, None)`` where there is none."""
     cv = result.cross_validation
     row = next((r for r in (cv or {}).get("models", []) if r["model"] == result.camera.model and "pairs" in r), None)
-    if row is not None:
-        ratios = [p["covered"]["ratio"] for p in row["pairs"] if p["covered"]["ratio"] is not None]
-        if not ratios or float(np.median(ratios)) <= MISFIT_RATIO:
-            return None, None
+    ratios = [] if row is None else [p["covered"]["ratio"] for p in row["pairs"] if p["covered"]["ratio"] is not None]
+    if ratios and float(np.median(ratios)) > MISFIT_RATIO:
         mine = median_covered_px(row)
         evidence = (f"the cross-validation groups differ by a median {mine:.2f} px over the covered region, "
                     f"{float(np.median(ratios)):.1f} times their combined uncertainty (noise alone: 1 or less)")
         best = cv.get("best")
         if sum("pairs" in r for r in cv["models"]) < 2:
             return evidence, ("use a more flexible model: run with --cross-validate --compare ucm,eucm,ucmd,ds,kb4 "
-                              "to see which differs least between the groups")
+                              "to see which differs least between the groups, or --model eucm_spline (EUCM with a "
+                              "correction field, docs/calibration.md)")
         if best is not None and best["model"] != result.camera.model:
             return evidence, (f"use a more flexible model: of those cross-validated, {best['model']} differs least "
                               f"between the groups ({best['median_covered_px']:.2f} px against {mine:.2f} px for "
