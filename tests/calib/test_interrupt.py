@@ -20,11 +20,13 @@ from conica import Checkerboard
 
 IMAGES = 40
 #: Each detection in the child is slowed to this, so that the run is long
-#: enough to interrupt (40 images on 2 threads: 6 s).
-DETECT_S = 0.3
+#: enough to interrupt (40 images on 2 threads: 20 s).
+DETECT_S = 1.0
 #: From SIGINT to exit: the detections running on the two threads finish
-#: (one DETECT_S each), nothing else.
-PROMPT_S = 2.0
+#: (one DETECT_S each), nothing else; the rest is room for a loaded machine
+#: (2.03 s were measured with 0.3 s detections under three test runs on 2
+#: cores), far below the 18 s the queue left would take.
+PROMPT_S = 5.0
 
 
 @pytest.fixture(scope="module")
