@@ -54,12 +54,17 @@ def test_tumvi_1024_refinement_with_the_model_finds_the_rim_corners(frames_dir):
     """The first pass decodes 166 of the 216 tags; the refinement pass predicts
     the rest through the first calibration and finds them in the image
     (measured: 666 corners, then 864, every corner of every tag of the six
-    frames; ccrs 0.11.1 finds 864 too)."""
+    frames; ccrs 0.11.1 finds 864 too). The median reprojection error is below
+    ccrs 0.11.1's on the same frames, 0.064 px (its report.txt, "median
+    reprojection error: 0.06429 px"; measured 0.058 px with the saddle-point
+    fit of conica.calib.saddle, 0.078 px with cornerSubPix alone)."""
     files = sorted((frames_dir / "tumvi_1024").glob("*.png"))
     result = calibrate(files, GRID, refine=True, use_cache=False, quiet=True, log=lambda m: None)
     first, second = result.passes
     assert second["corners"] > first["corners"] + 100 and second["corners"] >= 850, result.passes
     assert result.outliers["corners"] <= 0.01 * second["corners"] and result.rms_px < 0.15
+    residual = np.array([np.hypot(r[4], r[5]) for r in result.residuals if r[6] == "inlier"])
+    assert residual.size >= 850 and np.median(residual) < 0.064, np.median(residual)
     ref = json.loads((frames_dir / "reference_basalt" / "tumvi_512_eucm_calib.json").read_text())
     intr = ref["value0"]["intrinsics"][0]["intrinsics"]
     np.testing.assert_allclose(result.camera.params[:2], [2 * intr["fx"], 2 * intr["fy"]], rtol=0.005)

@@ -10,13 +10,15 @@ at the true pixels of every detected corner, the ray of the true lens
 projected through the calibrated one.
 
 Measured (8 frames each, seed 1, the detector alone, without the
-refinement pass; benchmarks/coded_targets.py runs every preset with it):
-AprilGrid 75.4 % of the truly visible corners (those of tags wholly inside
-the image and the image circle) found, none wrong, error mean 0.049 px,
-p95 0.105 px; ChArUco 82.1 %, none wrong, mean 0.065 px, p95 0.199 px. Projection error against the true lens: AprilGrid
-within 0.05 px RMS; ChArUco 0.093 px RMS from its 229 corners (fewer and
-less accurate corners than the AprilGrid's 784), so its bound is 0.15 px:
-the issue's 0.05 px is not met for ChArUco with 8 frames."""
+refinement pass; benchmarks/coded_targets.py runs every preset with it),
+with the saddle-point fit of conica.calib.saddle: AprilGrid 766 corners,
+75.4 % of the truly visible ones (those of tags wholly inside the image and
+the image circle) found, none wrong, error mean 0.026 px, p95 0.056 px,
+projection error against the true lens 0.013 px RMS; ChArUco 229 corners,
+82.1 %, none wrong, mean 0.028 px, p95 0.067 px, projection 0.009 px.
+With cornerSubPix alone they were 0.049 / 0.105 px and 0.065 / 0.199 px,
+and ChArUco's projection error 0.093 px, which needed a bound of 0.15 px;
+both are now held to the issue's 0.05 px."""
 
 from __future__ import annotations
 
@@ -30,7 +32,7 @@ from conica.tag_boards import AprilGrid, Charuco
 
 BOARDS = {"aprilgrid": AprilGrid(6, 6, 0.088, 0.3), "charuco": Charuco(8, 6, 0.04, 0.03, "4x4_50")}
 #: RMS projection error against the true lens, px (module text).
-PROJECTION_BOUND = {"aprilgrid": 0.05, "charuco": 0.15}
+PROJECTION_BOUND = {"aprilgrid": 0.05, "charuco": 0.05}
 
 
 @pytest.mark.parametrize("name", list(BOARDS))
@@ -49,7 +51,7 @@ def test_rendered_coded_board_detects_and_calibrates(tmp_path, name):
     errors = np.concatenate(errors)
     assert obs.num_corners >= 150
     assert wrong <= 0.01 * obs.num_corners
-    assert errors.mean() <= 0.1 and np.percentile(errors, 95) <= 0.25
+    assert errors.mean() <= 0.05 and np.percentile(errors, 95) <= 0.12
     # Some views are partial: not every corner of the board in them.
     assert any(f.ids.size < board.num_points for f in obs.frames)
     result = calibrate_observations(obs, "eucm", log=lambda m: None)

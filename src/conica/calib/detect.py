@@ -39,7 +39,7 @@ __all__ = ["DETECTOR_VERSION", "DETECT_MAX_SIDE", "Detection", "detect_checkerbo
 
 #: Part of every cache key: change it whenever detection results (or the
 #: cache entry's format, conica.calib.cache) could change.
-DETECTOR_VERSION = "targets-8"
+DETECTOR_VERSION = "targets-9"
 
 SB_FLAGS = cv2.CALIB_CB_EXHAUSTIVE | cv2.CALIB_CB_ACCURACY
 CLASSIC_FLAGS = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE

@@ -11,7 +11,10 @@ tag's own scale (a fraction of its gap square's side in pixels, so it never
 reaches the next edge); a corner that the refinement moves further than
 ``MAX_REFINE_SHIFT`` of its gap square is dropped, as Kalibr drops those
 moving more than its maxSubpixDisplacement, and so is one it does not move
-at all (no gradient in the window: no corner there).
+at all (no gradient in the window: no corner there). Then the saddle-point
+fit of :mod:`conica.calib.saddle` places it, with a radius sized to the
+corner's clearance in that tag's pixels, and a corner with no saddle there
+is dropped.
 
 Parameters measured on the six TUM-VI 1024 x 1024 frames (tags found, of
 216): OpenCV's defaults 180, ``adaptiveThreshWinSizeStep = 4`` with
@@ -22,7 +25,10 @@ rather than shifted to 8 bits, 180 against 158; CLAHE, a gamma of 0.5, a
 
 **ChArUco**: ``cv2.aruco.CharucoDetector`` with the board (its legacy flag
 included); it interpolates the chessboard corners between the markers found
-and refines them.
+and refines them; the saddle-point fit then places each, with a radius
+sized to its clearance in pixels at the local scale (the distance to the
+nearest other corner found, against the board's), and drops one with no
+saddle there.
 """
 
 from __future__ import annotations
@@ -36,6 +42,7 @@ from ..errors import InputError
 from ..tag_boards import AprilGrid, Charuco, aruco_dictionary
 from ..targets import Checkerboard
 from .detect import Detection, detect_checkerboard
+from .saddle import corner_clearance, fit_radii, saddle_points
 
 __all__ = ["detect_target", "detect_aprilgrid", "detect_charuco", "aruco_parameters", "MAX_REFINE_SHIFT"]
 
@@ -56,8 +63,10 @@ def aruco_parameters(border_bits: int = 1) -> "cv2.aruco.DetectorParameters":
     return p
 
 
-def _refine(gray: np.ndarray, corners: np.ndarray, gap_px: np.ndarray):
-    """Each corner refined with a window sized to its own ``gap_px``; and which moved little enough."""
+def _refine(gray: np.ndarray, corners: np.ndarray, gap_px: np.ndarray, clearance_px: np.ndarray):
+    """Each corner refined with a window sized to its own ``gap_px`` and then
+    placed by the saddle-point fit sized to its ``clearance_px``; and which
+    moved little enough and have a saddle."""
     out = corners.astype(np.float32).copy()
     halves = np.clip(np.round(WINDOW_FRACTION * gap_px), 2, 15).astype(int)
     for half in np.unique(halves):
@@ -68,7 +77,9 @@ def _refine(gray: np.ndarray, corners: np.ndarray, gap_px: np.ndarray):
     # Not moved at all: cornerSubPix found no gradient in the window (a flat
     # patch, no corner there; seen 3-4 px from the truth where a tag bends
     # near a fisheye's rim and OpenCV's quad corner lands in a gap square).
-    return out.astype(np.float64), (moved <= np.maximum(MAX_REFINE_SHIFT * gap_px, 0.5)) & (moved > 0)
+    good = (moved <= np.maximum(MAX_REFINE_SHIFT * gap_px, 0.5)) & (moved > 0)
+    placed, saddle = saddle_points(gray, out, fit_radii(clearance_px))
+    return placed, good & saddle
 
 
 def detect_aprilgrid(gray: np.ndarray, grid: AprilGrid, dictionary: Optional[str] = None) -> Optional[Detection]:
@@ -89,7 +100,8 @@ def detect_aprilgrid(gray: np.ndarray, grid: AprilGrid, dictionary: Optional[str
     tag_ids, quads = tag_ids[keep], quads[keep][:, list(AprilGrid.OPENCV_CORNER)]
     side = np.mean(np.linalg.norm(quads - np.roll(quads, 1, axis=1), axis=2), axis=1)  # px per tag
     gap_px = np.repeat(side * grid.tag_spacing, 4)
-    corners, good = _refine(gray, quads.reshape(-1, 2), gap_px)
+    clearance_px = np.repeat(side * corner_clearance(grid) / grid.tag_size, 4)
+    corners, good = _refine(gray, quads.reshape(-1, 2), gap_px, clearance_px)
     ids = grid.tag_corner_ids(tag_ids).ravel()
     order = np.argsort(ids[good], kind="stable")
     return Detection(corners_px=corners[good][order], method="aruco", orientation="ids", ids=ids[good][order])
@@ -111,9 +123,25 @@ def detect_charuco(gray: np.ndarray, board: Charuco, dictionary: Optional[str] =
     if ids is None or len(ids) == 0:
         return None
     ids = ids.ravel().astype(np.int64)
+    corners = np.asarray(corners, dtype=np.float64).reshape(-1, 2)
+    corners, good = saddle_points(gray, corners, fit_radii(corner_clearance(board) * _px_per_m(corners, ids, board)))
+    if not good.any():
+        return None
+    ids, corners = ids[good], corners[good]
     order = np.argsort(ids, kind="stable")
-    return Detection(corners_px=np.asarray(corners, dtype=np.float64).reshape(-1, 2)[order], method="charuco",
-                     orientation="ids", ids=ids[order])
+    return Detection(corners_px=corners[order], method="charuco", orientation="ids", ids=ids[order])
+
+
+def _px_per_m(corners: np.ndarray, ids: np.ndarray, board: Charuco) -> np.ndarray:
+    """Each found corner's local scale: pixels to the nearest other corner
+    found (nearest on the board) per metre between them; NaN for a lone corner."""
+    points = board.points[ids]
+    if ids.size < 2:
+        return np.full(ids.size, np.nan)
+    d = np.linalg.norm(points[:, None] - points[None], axis=2)
+    np.fill_diagonal(d, np.inf)
+    nearest = np.argmin(d, axis=1)
+    return np.linalg.norm(corners - corners[nearest], axis=1) / d[np.arange(ids.size), nearest]
 
 
 def detect_target(gray: np.ndarray, target) -> Optional[Detection]:

@@ -10,7 +10,11 @@ is not one of its own: an AprilGrid's gap square or its tag's 2-bit border,
 whichever is smaller; a checkerboard's square; a ChArUco board's gap between
 square and marker), in pixels from the projection of the point's nearest
 neighbour on the board. A corner the refinement moves further than
-``MAX_SHIFT`` of that window is not taken. The new corners join the frame
+``MAX_SHIFT`` of that window is not taken. Then the saddle-point fit of
+:mod:`conica.calib.saddle` places each AprilGrid and ChArUco corner (as
+the detector does), with a radius sized to the same clearance, and one with
+no saddle there is not taken either; a checkerboard's corners stay as
+cornerSubPix put them, as its detector leaves them. The new corners join the frame
 and the camera is solved again by the caller; this is where a fisheye's
 rim gets corners whose tags the detector could not decode, as
 TartanCalib's iterative refinement does.
@@ -25,11 +29,11 @@ import cv2
 import numpy as np
 
 from ..tag_boards import AprilGrid, Charuco
-from ..targets import Checkerboard
 from ..transforms import transform
 from .images import ImageReadError, read_gray
 from .observations import Frame, Observations
 from .result import CalibrationResult
+from .saddle import corner_clearance, fit_radii, saddle_points
 
 __all__ = ["refine_with_model", "Refinement"]
 
@@ -46,17 +50,6 @@ class Refinement:
     added: int  #: corners this pass added
 
 
-def corner_clearance(target) -> float:
-    """Metres from a corner to the nearest edge that is not its own (module text)."""
-    if isinstance(target, AprilGrid):
-        return min(target.tag_spacing * target.tag_size, 0.2 * target.tag_size)
-    if isinstance(target, Charuco):
-        return (target.square - target.marker) / 2
-    if isinstance(target, Checkerboard):
-        return target.square
-    raise ValueError(f"no refinement for a {target.kind} target")
-
-
 def _nearest_neighbours(points: np.ndarray) -> np.ndarray:
     d = np.linalg.norm(points[:, None] - points[None], axis=2)
     np.fill_diagonal(d, np.inf)
@@ -69,6 +62,7 @@ def refine_with_model(obs: Observations, result: CalibrationResult,
     added to every frame ``result`` used (module text)."""
     board, camera = obs.board, result.camera
     clearance = corner_clearance(board)
+    saddle_fit = isinstance(board, (AprilGrid, Charuco))
     points = board.points
     neighbour = _nearest_neighbours(points)
     spacing_m = np.linalg.norm(points - points[neighbour], axis=1)
@@ -97,7 +91,8 @@ def refine_with_model(obs: Observations, result: CalibrationResult,
         px_per_m = np.linalg.norm(uv[todo] - uv[neighbour[todo]], axis=1) / spacing_m[todo]
         halves = np.round(WINDOW_FRACTION * clearance * px_per_m)
         keep = halves >= 2
-        todo, halves = todo[keep], np.minimum(halves[keep], 15).astype(int)
+        todo, halves, px_per_m = todo[keep], np.minimum(halves[keep], 15).astype(int), px_per_m[keep]
+        radii = fit_radii(clearance * px_per_m)
         new_ids, new_uv = [], []
         for half in np.unique(halves):
             sel = todo[halves == half]
@@ -106,6 +101,9 @@ def refine_with_model(obs: Observations, result: CalibrationResult,
                                        SUBPIX_CRITERIA).reshape(-1, 2).astype(np.float64)
             shift = np.linalg.norm(refined - uv[sel], axis=1)
             ok = (shift <= MAX_SHIFT * half) & (shift > 0)  # unmoved: no gradient, no corner
+            if saddle_fit:
+                refined, saddle = saddle_points(gray, refined, radii[halves == half])
+                ok &= saddle
             new_ids.append(sel[ok])
             new_uv.append(refined[ok])
         ids = np.concatenate([frame.ids, *new_ids])
