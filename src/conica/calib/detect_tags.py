@@ -23,6 +23,23 @@ its 0.5 and 99.5 percentiles (:func:`conica.calib.images.decode_gray`)
 rather than shifted to 8 bits, 180 against 158; CLAHE, a gamma of 0.5, a
 2x upsampling or a 3 x 3 dilation all found fewer (67-142).
 
+``errorCorrectionRate = 0.8`` (OpenCV's default 0.6): tag36h11 codes are at
+least 11 bits apart, so OpenCV corrects up to 0.8 x 5 = 4 wrong bits rather
+than 3. Bits go wrong where a tag is small or bent near a fisheye's rim:
+rendered with exact truth (12 tumvi195 and 8 fisheye185 views, partial
+views), the detector alone finds 64.0 % and 78.3 % of the truly visible
+corners against 58.4 % and 73.9 %, with no wrong id (1.0, 5 bits: 68.5 % and
+82.1 %, no wrong id either); on the TUM-VI and EuRoC frames 670 and 287
+corners against 666 and 284. Random patterns decode as some tag36h11 tag at
+4 bits about 2348 x 66711 / 2^36 = 0.23 % of the time (at 3 bits 0.03 %, at
+5 bits 1.5 %), and one of a 6 x 6 grid's ids 36/587 of that; the smaller
+rate is taken for that reason. On the 12 tumvi195 views, other settings
+gained little or cost wrong ids: polygonalApproxAccuracyRate 0.05 / 0.08
+60.1 % / 63.5 % with 13 / 35 wrong ids; minMarkerPerimeterRate 0.01,
+minCornerDistanceRate 0.02, perspectiveRemoveIgnoredMarginPerCell 0.2 no
+gain; adaptiveThreshWinSizeMax 43 58.7 %; perspectiveRemovePixelPerCell 4
+54.8 %.
+
 **ChArUco**: ``cv2.aruco.CharucoDetector`` with the board (its legacy flag
 included); it interpolates the chessboard corners between the markers found
 and refines them; the saddle-point fit then places each, with a radius
@@ -60,6 +77,7 @@ def aruco_parameters(border_bits: int = 1) -> "cv2.aruco.DetectorParameters":
     p.adaptiveThreshWinSizeStep = 4
     p.perspectiveRemovePixelPerCell = 8
     p.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_NONE
+    p.errorCorrectionRate = 0.8
     return p
 
 
