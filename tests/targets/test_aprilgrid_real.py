@@ -51,9 +51,9 @@ def test_tumvi_1024_tags_corners_and_eucm_against_basalt(frames_dir, tmp_path):
 
 
 def test_tumvi_1024_refinement_with_the_model_finds_the_rim_corners(frames_dir):
-    """The first pass decodes 166 of the 216 tags; the refinement pass predicts
+    """The first pass decodes 168 of the 216 tags; the refinement pass predicts
     the rest through the first calibration and finds them in the image
-    (measured: 666 corners, then 864, every corner of every tag of the six
+    (measured: 670 corners, then 864, every corner of every tag of the six
     frames; ccrs 0.11.1 finds 864 too). The median reprojection error is below
     ccrs 0.11.1's on the same frames, 0.064 px (its report.txt, "median
     reprojection error: 0.06429 px"; measured 0.058 px with the saddle-point
