@@ -11,11 +11,11 @@ projected through the calibrated one.
 
 Measured (8 frames each, seed 1, the detector alone, without the
 refinement pass; benchmarks/coded_targets.py runs every preset with it),
-with the saddle-point fit of conica.calib.saddle: AprilGrid 766 corners,
-75.4 % of the truly visible ones (those of tags wholly inside the image and
+with the saddle-point fit of conica.calib.saddle: AprilGrid 797 corners,
+78.4 % of the truly visible ones (those of tags wholly inside the image and
 the image circle) found, none wrong, error mean 0.026 px, p95 0.056 px,
-projection error against the true lens 0.013 px RMS; ChArUco 229 corners,
-82.1 %, none wrong, mean 0.028 px, p95 0.067 px, projection 0.009 px.
+projection error against the true lens 0.011 px RMS; ChArUco 229 corners,
+82.1 %, none wrong, mean 0.027 px, p95 0.063 px, projection 0.013 px.
 With cornerSubPix alone they were 0.049 / 0.105 px and 0.065 / 0.199 px,
 and ChArUco's projection error 0.093 px, which needed a bound of 0.15 px;
 both are now held to the issue's 0.05 px."""

@@ -41,9 +41,11 @@ def drawn_junction(centre, angles_deg, size=41, dark=40.0, light=200.0, blur=0.8
 @pytest.mark.parametrize("centre, angles", [((20.37, 19.81), (0.0, 90.0)), ((19.62, 20.28), (17.0, 121.0)),
                                             ((20.05, 20.49), (-35.0, 30.0))])
 def test_drawn_junction_found_to_a_fortieth_of_a_pixel(centre, angles):
-    """Measured: at most 0.018 px off at radius 3, 0.010 px at radius 5 and 8
-    (bilinear interpolation between pixels is not point-symmetric about a
-    junction between them; it matters most for edges along the pixel axes)."""
+    """Measured: at most 0.015 px off at radius 3, 0.010 px at radius 5 and 8
+    (the pixels of a blurred edge, rounded to 8 bits, are not exactly
+    point-symmetric about a junction between pixel centres; bicubic
+    interpolation between them gave the same; it matters most for edges along
+    the pixel axes)."""
     image = drawn_junction(np.array(centre), angles)
     starts = np.array(centre) + np.array([[0.6, -0.4], [-0.5, -0.5], [0.3, 0.55]])
     for radius in (3, 5, 8):

@@ -43,9 +43,10 @@ gain; adaptiveThreshWinSizeMax 43 58.7 %; perspectiveRemovePixelPerCell 4
 **ChArUco**: ``cv2.aruco.CharucoDetector`` with the board (its legacy flag
 included); it interpolates the chessboard corners between the markers found
 and refines them; the saddle-point fit then places each, with a radius
-sized to its clearance in pixels at the local scale (the distance to the
-nearest other corner found, against the board's), and drops one with no
-saddle there.
+sized to its clearance from the markers' corners
+(:func:`conica.calib.saddle.fit_clearance`) in pixels at the local scale
+(the distance to the nearest other corner found, against the board's), and
+drops one with no saddle there.
 """
 
 from __future__ import annotations
@@ -59,7 +60,7 @@ from ..errors import InputError
 from ..tag_boards import AprilGrid, Charuco, aruco_dictionary
 from ..targets import Checkerboard
 from .detect import Detection, detect_checkerboard
-from .saddle import corner_clearance, fit_radii, saddle_points
+from .saddle import corner_clearance, fit_clearance, fit_radii, saddle_points
 
 __all__ = ["detect_target", "detect_aprilgrid", "detect_charuco", "aruco_parameters", "MAX_REFINE_SHIFT"]
 
@@ -142,7 +143,7 @@ def detect_charuco(gray: np.ndarray, board: Charuco, dictionary: Optional[str] =
         return None
     ids = ids.ravel().astype(np.int64)
     corners = np.asarray(corners, dtype=np.float64).reshape(-1, 2)
-    corners, good = saddle_points(gray, corners, fit_radii(corner_clearance(board) * _px_per_m(corners, ids, board)))
+    corners, good = saddle_points(gray, corners, fit_radii(fit_clearance(board) * _px_per_m(corners, ids, board)))
     if not good.any():
         return None
     ids, corners = ids[good], corners[good]

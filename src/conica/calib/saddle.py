@@ -23,7 +23,8 @@ saddle point is outside the image, is not found.
 Why not ``cv2.cornerSubPix`` alone (issue 11): on renders with exact truth
 (conica.synth, 3 x 3 sub-pixels, blur 0.7 px, noise 1.5 grey levels), from
 starts within 0.5 px of the truth, the saddle fit with r = 0.6 of the
-corner's clearance (``WINDOW_FRACTION`` below is 0.5) against cornerSubPix
+corner's clearance (``WINDOW_FRACTION`` below is 0.5; :func:`fit_clearance`
+for the ChArUco detector) against cornerSubPix
 with its best window: mean error 0.026 against 0.054 px through the pinhole
 preset (AprilGrid, 2722 corners), 0.024 against 0.049 px through wide120
 (ChArUco), 0.029 against 0.059 px through fisheye185 (AprilGrid, r = 0.4);
@@ -49,7 +50,8 @@ import numpy as np
 from ..tag_boards import AprilGrid, Charuco
 from ..targets import Checkerboard
 
-__all__ = ["saddle_points", "corner_clearance", "WINDOW_FRACTION", "MIN_RADIUS_PX", "MAX_RADIUS_PX"]
+__all__ = ["saddle_points", "corner_clearance", "fit_clearance", "fit_radii", "WINDOW_FRACTION", "MIN_RADIUS_PX",
+           "MAX_RADIUS_PX"]
 
 #: Fit radius as a fraction of the corner's clearance in pixels (:func:`corner_clearance`).
 WINDOW_FRACTION = 0.5
@@ -70,6 +72,25 @@ def corner_clearance(target) -> float:
     if isinstance(target, Checkerboard):
         return target.square
     raise ValueError(f"no corner clearance for a {target.kind} target")
+
+
+def fit_clearance(target) -> float:
+    """Metres from a corner to the nearest point of an edge not its own,
+    which bounds the fit's disc, as the ChArUco detector sizes it: a ChArUco
+    board's marker corner, at sqrt(2) times the gap between square and
+    marker; otherwise :func:`corner_clearance` (an AprilGrid's disc could
+    reach 0.28 of the tag, where its code begins, but a larger radius
+    measured worse through fisheye185, module text).
+
+    Measured with 40 ChArUco views, detector and refinement pass: through
+    the pinhole preset the radius from the gap alone (mostly 2-3 px) left
+    the calibration 0.083 px from the true lens, from the marker corner
+    0.044 px. The refinement pass keeps :func:`corner_clearance`: with this
+    radius there, the corners it adds near fisheye185's image circle had a
+    mean error of 0.046 px and one wrong id, against 0.034 px and none."""
+    if isinstance(target, Charuco):
+        return float(np.sqrt(2.0)) * corner_clearance(target)
+    return corner_clearance(target)
 
 
 def fit_radii(clearance_px: np.ndarray) -> np.ndarray:
