@@ -1,16 +1,20 @@
 """The batch calls run conica/batch.hpp: vector kernels (AVX-512, AVX2 or
-NEON, whichever this CPU has; EUCM, UCM and Double Sphere) and the scalar
-model for the rest. They must give the scalar model's results bit for bit:
-the calls with jacobians=True run the scalar model on every row, so the two
-are compared exactly, for every model and every instruction set available
-here (forced with conica._core.set_batch_isa), on batches that are not a
-multiple of any lane count, that mix valid, invalid and non-finite rows, and
-that are large enough to be split across threads."""
+NEON, whichever this CPU has; EUCM, UCM, Double Sphere and FOV both ways,
+UCM-D, pinhole and KB4 projection) and the scalar model for the rest. They
+must give the scalar model's results bit for bit, but for the pixels and
+rays of the kernels with a vector atan2, sin or cos (KB4 and FOV), which
+must lie within the bounds stated in docs/benchmarks.md (batch_bounds.py;
+their valid flags are exact): the calls with jacobians=True run the scalar
+model on every row, so the two are compared, for every model and every
+instruction set available here (forced with conica._core.set_batch_isa), on
+batches that are not a multiple of any lane count, that mix valid, invalid
+and non-finite rows, and that are large enough to be split across threads."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from batch_bounds import pixels_match, rays_match
 from camera_samples import MODEL_FIXTURES, samples_of
 from sampling import plane_pixels, sphere_directions
 
@@ -48,12 +52,12 @@ def _mixed_pixels(cam, n: int, rng: np.random.Generator) -> np.ndarray:
     return np.ascontiguousarray(uv)
 
 
-VECTORISED = ("eucm", "ucm", "ds", "ucmd", "pinhole")  # with vector kernels (conica/batch/kernels.inc)
+VECTORISED = ("eucm", "ucm", "ds", "fov", "ucmd", "pinhole", "kb4")  # with vector kernels (conica/batch/kernels.inc)
 
 
 def _isas(model: str) -> list[str]:
-    """Every ISA for the models with kernels (ucmd and pinhole: projection only); kb4 and fov run their scalar
-    loop under any, so the default only."""
+    """Every ISA for the models with kernels (ucmd, pinhole and kb4: projection only); the others run their
+    scalar loop under any, so the default only."""
     return ISAS if model in VECTORISED else [_core.batch_isa()]
 
 
@@ -63,7 +67,7 @@ def _sizes(model: str, sample_id: str) -> list[int]:
 
 
 @pytest.mark.parametrize("model, sample_id", SAMPLES)
-def test_batch_project_is_the_scalar_model_bit_for_bit(model, sample_id, restore_isa):
+def test_batch_project_is_the_scalar_model(model, sample_id, restore_isa):
     cam = samples_of(model)[sample_id].camera()
     for isa, n in [(isa, n) for isa in _isas(model) for n in _sizes(model, sample_id)]:
         _core.set_batch_isa(isa)
@@ -71,12 +75,12 @@ def test_batch_project_is_the_scalar_model_bit_for_bit(model, sample_id, restore
         uv, valid = cam.project(X)
         uv_scalar, valid_scalar, _, _ = cam.project(X, jacobians=True)
         assert np.array_equal(valid, valid_scalar), (isa, n)
-        assert np.array_equal(uv, uv_scalar, equal_nan=True), (isa, n)
+        assert pixels_match(cam, uv, uv_scalar), (isa, n)
         assert np.isnan(uv[~valid]).all() and np.isfinite(uv[valid]).all()
 
 
 @pytest.mark.parametrize("model, sample_id", SAMPLES)
-def test_batch_unproject_is_the_scalar_model_bit_for_bit(model, sample_id, restore_isa):
+def test_batch_unproject_is_the_scalar_model(model, sample_id, restore_isa):
     cam = samples_of(model)[sample_id].camera()
     for isa, n in [(isa, n) for isa in _isas(model) for n in _sizes(model, sample_id)]:
         _core.set_batch_isa(isa)
@@ -84,7 +88,7 @@ def test_batch_unproject_is_the_scalar_model_bit_for_bit(model, sample_id, resto
         rays, valid = cam.unproject(uv)
         rays_scalar, valid_scalar, _ = cam.unproject(uv, jacobians=True)
         assert np.array_equal(valid, valid_scalar), (isa, n)
-        assert np.array_equal(rays, rays_scalar, equal_nan=True), (isa, n)
+        assert rays_match(cam, rays, rays_scalar), (isa, n)
         assert np.isnan(rays[~valid]).all() and np.isfinite(rays[valid]).all()
 
 

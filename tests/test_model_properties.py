@@ -13,6 +13,7 @@ from pathlib import Path
 import finite_differences as fd
 import numpy as np
 import pytest
+from batch_bounds import pixels_match, rays_match
 from camera_samples import COMMON_OUT_OF_DOMAIN, MODEL_FIXTURES, OUT_OF_DOMAIN, SAMPLES, samples_of
 from hypothesis import given, settings
 from hypothesis.extra import numpy as hnp
@@ -322,10 +323,10 @@ def test_jacobians_do_not_change_the_results(sample):
     X = sphere_directions(2000)
     uv, valid = cam.project(X)
     uv_j, valid_j, _, _ = cam.project(X, jacobians=True)
-    assert np.array_equal(valid, valid_j) and np.array_equal(uv, uv_j, equal_nan=True)
+    assert np.array_equal(valid, valid_j) and pixels_match(cam, uv, uv_j)  # bit for bit but where batch_bounds says
     rays, ok = cam.unproject(plane_pixels(cam, azimuths=8))
     rays_j, ok_j, _ = cam.unproject(plane_pixels(cam, azimuths=8), jacobians=True)
-    assert np.array_equal(ok, ok_j) and np.array_equal(rays, rays_j, equal_nan=True)
+    assert np.array_equal(ok, ok_j) and rays_match(cam, rays, rays_j)
 
 
 @settings(max_examples=30, derandomize=True, deadline=None, database=None)
@@ -338,7 +339,7 @@ def test_batches_keep_their_leading_shape(lead):
         uv, valid, d_x, d_p = cam.project(X, jacobians=True)
         assert (uv.shape, valid.shape, d_x.shape, d_p.shape) == (lead + (2,), lead, lead + (2, 3), lead + (2, n))
         flat_uv, flat_valid = cam.project(X.reshape(-1, 3))
-        assert np.array_equal(uv.reshape(-1, 2), flat_uv, equal_nan=True)
+        assert pixels_match(cam, flat_uv, uv.reshape(-1, 2))
         assert np.array_equal(valid.reshape(-1), flat_valid)
         rays, ok, d_r = cam.unproject(np.nan_to_num(uv, nan=0.0), jacobians=True)
         assert (rays.shape, ok.shape, d_r.shape) == (lead + (3,), lead, lead + (3, 2))

@@ -3,12 +3,18 @@
 // valid flags equal, the pixels and rays bit for bit (NaN where invalid, as
 // the scalar model writes them), on random points and pixels and on the edge
 // cases (NaN, +-inf, the origin, the optical axis, points behind, overflow,
-// the fold and the unprojection's boundary radius), at lengths that are not
-// multiples of any lane count, and on a batch large enough to be split
+// the fold, the unprojection's boundary radius, and rays within a few ulps
+// of the angle where a projection stops being valid), at lengths that are
+// not multiples of any lane count, and on a batch large enough to be split
 // across threads. The expected values are the scalar model's own project and
-// unproject, row by row: the kernels must reproduce exactly those.
+// unproject, row by row: the kernels must reproduce exactly those, but for
+// the pixels and rays of the kernels with a vector atan2, sin or cos (KB4 and
+// FOV projection, FOV unprojection), which must lie within
+// batch_detail::kProjectTolerance and kUnprojectTolerance of them (their valid
+// flags are still exact).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -71,6 +77,34 @@ std::vector<double> test_pixels(const Model& cam, const Sample& s, std::mt19937_
   return uv;
 }
 
+/// The angles from the optical axis where a projection's validity ends and
+/// the scalar model decides it by atan2 (KB4: theta_max; FOV: pi, straight
+/// back).
+template <typename Model>
+std::vector<double> limit_angles(const Model& cam) {
+  if constexpr (std::is_same_v<Model, conica::KannalaBrandt4<double>>) return {cam.theta_max()};
+  if constexpr (std::is_same_v<Model, conica::FOV<double>>) return {conica::kPi};
+  return {};
+}
+
+/// `count` rays at the limit angles and up to `ulps` ulps of the angle either
+/// side, at random azimuths and depths: where a vector atan2 that rounds
+/// otherwise than std::atan2 would flip the valid flag.
+template <typename Model>
+void add_limit_rays(const Model& cam, int count, int ulps, std::mt19937_64& rng, std::vector<double>& X) {
+  std::uniform_real_distribution<double> azimuth(0, 2 * conica::kPi), log_depth(-2, 2);
+  for (double limit : limit_angles(cam)) {
+    for (int i = 0; i < count; ++i) {
+      const int shift = i % (2 * ulps + 1) - ulps;
+      double theta = limit;
+      for (int k = 0; k < std::abs(shift); ++k) theta = std::nextafter(theta, shift * 10.0);
+      const double phi = azimuth(rng), depth = std::pow(10.0, log_depth(rng));
+      X.insert(X.end(), {depth * std::sin(theta) * std::cos(phi), depth * std::sin(theta) * std::sin(phi),
+                         depth * std::cos(theta)});
+    }
+  }
+}
+
 /// Points: the origin, the optical axis both ways, points behind and to the
 /// side, non-finite and overflowing points, the rays of the boundary pixels
 /// (the fold) and points just either side of them, then random directions
@@ -86,6 +120,7 @@ std::vector<double> test_points(const Model& cam, const std::vector<double>& pix
     cam.unproject(Vec2d(pixels[i], pixels[i + 1]), ray);
     for (double dz : {-1e-12, 0.0, 1e-12}) X.insert(X.end(), {ray[0], ray[1], ray[2] + dz});
   }
+  add_limit_rays(cam, 24, 1, rng, X);  // at the limit and one ulp either side
   std::uniform_real_distribution<double> log_depth(-3, 3);
   while (X.size() < 3 * kRandomRows) {
     const Vec3d d = random_direction(rng) * std::pow(10.0, log_depth(rng));
@@ -94,9 +129,19 @@ std::vector<double> test_points(const Model& cam, const std::vector<double>& pix
   return X;
 }
 
-/// The batch call's outputs equal the scalar model's, row by row, on the first n rows.
+/// Both NaN, or within tol (scale + |expected|) of each other (the same bits where tol is 0).
+bool close(double actual, double expected, double tol, double scale) {
+  if (tol == 0) return same(actual, expected);
+  return (std::isnan(actual) && std::isnan(expected)) ||
+         std::abs(actual - expected) <= tol * (scale + std::abs(expected));
+}
+
+/// The batch call's outputs equal the scalar model's, row by row, on the first
+/// n rows: the valid flags exactly, the pixels within the model's
+/// kProjectTolerance (0: bit for bit).
 template <typename Model>
 void expect_project_matches(const Model& cam, const std::vector<double>& X, std::size_t n, const std::string& what) {
+  const double tol = conica::batch_detail::kProjectTolerance<Model>, f = std::max(cam.params()[0], cam.params()[1]);
   std::vector<double> uv(2 * n, -1.0);
   std::unique_ptr<bool[]> valid(new bool[n + 1]);
   conica::project_batch(cam, X.data(), n, uv.data(), valid.get());
@@ -104,7 +149,7 @@ void expect_project_matches(const Model& cam, const std::vector<double>& X, std:
     Vec2d q;
     const bool ok = cam.project(Vec3d(X[3 * i], X[3 * i + 1], X[3 * i + 2]), q);
     ASSERT_EQ(valid[i], ok) << what << " row " << i << " X=" << X[3 * i] << "," << X[3 * i + 1] << "," << X[3 * i + 2];
-    ASSERT_TRUE(same(uv[2 * i], q[0]) && same(uv[2 * i + 1], q[1]))
+    ASSERT_TRUE(close(uv[2 * i], q[0], tol, f) && close(uv[2 * i + 1], q[1], tol, f))
         << what << " row " << i << " batch " << uv[2 * i] << "," << uv[2 * i + 1] << " scalar " << str(q);
     if (!ok) {
       ASSERT_TRUE(std::isnan(uv[2 * i]) && std::isnan(uv[2 * i + 1])) << what << " row " << i;
@@ -112,8 +157,10 @@ void expect_project_matches(const Model& cam, const std::vector<double>& X, std:
   }
 }
 
+/// As expect_project_matches, the rays within the model's kUnprojectTolerance.
 template <typename Model>
 void expect_unproject_matches(const Model& cam, const std::vector<double>& uv, std::size_t n, const std::string& what) {
+  const double tol = conica::batch_detail::kUnprojectTolerance<Model>;
   std::vector<double> rays(3 * n, -1.0);
   std::unique_ptr<bool[]> valid(new bool[n + 1]);
   conica::unproject_batch(cam, uv.data(), n, rays.data(), valid.get());
@@ -122,7 +169,7 @@ void expect_unproject_matches(const Model& cam, const std::vector<double>& uv, s
     const bool ok = cam.unproject(Vec2d(uv[2 * i], uv[2 * i + 1]), r);
     ASSERT_EQ(valid[i], ok) << what << " row " << i << " uv=" << uv[2 * i] << "," << uv[2 * i + 1];
     for (int k = 0; k < 3; ++k) {
-      ASSERT_TRUE(same(rays[3 * i + k], r[k]))
+      ASSERT_TRUE(close(rays[3 * i + k], r[k], tol, 0.0))
           << what << " row " << i << " coordinate " << k << " batch " << rays[3 * i + k] << " scalar " << r[k];
     }
     if (!ok) {
@@ -135,7 +182,7 @@ template <typename Model>
 class BatchApi : public ::testing::Test {};
 TYPED_TEST_SUITE(BatchApi, ModelTypes, ModelName);
 
-TYPED_TEST(BatchApi, EveryInstructionSetGivesTheScalarModelBitForBit) {
+TYPED_TEST(BatchApi, EveryInstructionSetGivesTheScalarModel) {
   using Model = TypeParam;
   const IsaGuard guard;
   for (conica::BatchIsa isa : conica::available_batch_isas()) {
@@ -176,6 +223,47 @@ TYPED_TEST(BatchApi, ALargeBatchSplitAcrossThreadsGivesTheScalarModel) {
     conica::set_batch_isa(isa);
     expect_project_matches(cam, X, kThreadedRows, conica::to_string(isa));
     expect_unproject_matches(cam, uv, kThreadedRows, conica::to_string(isa));
+  }
+}
+
+/// 4000 rays within 4 ulps of a limit angle, at the lengths the first test uses, under every ISA.
+template <typename Model>
+void expect_limit_rays_match(const Model& cam, const std::string& name) {
+  const IsaGuard guard;
+  std::mt19937_64 rng(kSeed);
+  std::vector<double> X;
+  add_limit_rays(cam, 4000, 4, rng, X);
+  for (conica::BatchIsa isa : conica::available_batch_isas()) {
+    conica::set_batch_isa(isa);
+    for (std::size_t n :
+         {std::size_t(0), std::size_t(1), std::size_t(7), std::size_t(9), std::size_t(17), X.size() / 3}) {
+      expect_project_matches(cam, X, n, std::string(conica::to_string(isa)) + " " + name + " n=" + std::to_string(n));
+    }
+  }
+}
+
+// KB4 with k1 = -0.25 alone folds at theta^2 = 1 / (3 * 0.25) (theta_max
+// 1.1547): found by a search (one-off, not in the suite) to be an angle where
+// the vector atan2 rounds otherwise than std::atan2 on one ray in ten within
+// 3 ulps of it, so that without the scalar fix-up of the lanes near theta_max some
+// valid flags here differ from the scalar model's (checked: they do).
+TEST(BatchLimitAngle, Kb4RaysAtAFoldWhereTheVectorAtan2RoundsOtherwiseKeepTheScalarFlags) {
+  conica::KannalaBrandt4<double>::Params p;
+  p << 300, 300, 320, 240, -0.25, 0, 0, 0;
+  const conica::KannalaBrandt4<double> cam(p);
+  ASSERT_NEAR(cam.theta_max(), 1 / std::sqrt(0.75), 1e-9);
+  expect_limit_rays_match(cam, "kb4 k1=-0.25");
+}
+
+// FOV's one limit is a < pi (straight back): rays within 4 ulps of it on
+// two of the test cameras. Near pi the vector atan2 rounds as std::atan2 on
+// every ray tried (2e5 per camera, one-off search), so this passes with or
+// without the fix-up; it checks the flags and NaN pixels there.
+TEST(BatchLimitAngle, FovRaysNextToStraightBackKeepTheScalarFlags) {
+  for (double w : {0.1, 2.5}) {
+    conica::FOV<double>::Params p;
+    p << 500, 500, 320, 240, w;
+    expect_limit_rays_match(conica::FOV<double>(p), "fov w=" + std::to_string(w));
   }
 }
 

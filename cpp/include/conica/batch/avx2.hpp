@@ -15,6 +15,8 @@
 
 #include "conica/models/double_sphere.hpp"
 #include "conica/models/eucm.hpp"
+#include "conica/models/fov.hpp"
+#include "conica/models/kannala_brandt.hpp"
 #include "conica/models/pinhole.hpp"
 #include "conica/models/ucm.hpp"
 #include "conica/models/ucmd.hpp"
@@ -53,6 +55,7 @@ inline M operator<(V a, V b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_LT_OQ)}; }
 inline M operator>(V a, V b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_GT_OQ)}; }
 inline M operator>=(V a, V b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_GE_OQ)}; }
 inline M operator&(M a, M b) { return {_mm256_and_pd(a.m, b.m)}; }
+inline M operator|(M a, M b) { return {_mm256_or_pd(a.m, b.m)}; }
 inline M operator!(M a) { return {_mm256_xor_pd(a.m, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)))}; }
 inline bool any(M a) { return _mm256_movemask_pd(a.m) != 0; }
 /// m ? a : b, lane by lane.

@@ -17,6 +17,8 @@
 
 #include "conica/models/double_sphere.hpp"
 #include "conica/models/eucm.hpp"
+#include "conica/models/fov.hpp"
+#include "conica/models/kannala_brandt.hpp"
 #include "conica/models/pinhole.hpp"
 #include "conica/models/ucm.hpp"
 #include "conica/models/ucmd.hpp"
@@ -56,6 +58,7 @@ inline M operator<(V a, V b) { return {_mm512_cmp_pd_mask(a.v, b.v, _CMP_LT_OQ)}
 inline M operator>(V a, V b) { return {_mm512_cmp_pd_mask(a.v, b.v, _CMP_GT_OQ)}; }
 inline M operator>=(V a, V b) { return {_mm512_cmp_pd_mask(a.v, b.v, _CMP_GE_OQ)}; }
 inline M operator&(M a, M b) { return {static_cast<__mmask8>(a.m & b.m)}; }
+inline M operator|(M a, M b) { return {static_cast<__mmask8>(a.m | b.m)}; }
 inline M operator!(M a) { return {static_cast<__mmask8>(~a.m)}; }
 inline bool any(M a) { return a.m != 0; }
 /// m ? a : b, lane by lane.

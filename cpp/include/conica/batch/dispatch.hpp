@@ -13,6 +13,8 @@
 #include "conica/batch/neon.hpp"
 #include "conica/models/double_sphere.hpp"
 #include "conica/models/eucm.hpp"
+#include "conica/models/fov.hpp"
+#include "conica/models/kannala_brandt.hpp"
 #include "conica/models/pinhole.hpp"
 #include "conica/models/ucm.hpp"
 #include "conica/models/ucmd.hpp"
@@ -21,19 +23,45 @@
 namespace conica::batch_detail {
 
 /// Whether kernels.inc has a vector unprojection of Camera (the closed-form
-/// models EUCM, UCM and Double Sphere); the others unproject by their scalar
-/// (iterative) code on every row.
+/// models EUCM, UCM, Double Sphere and FOV); the others unproject by their
+/// scalar (iterative) code on every row.
 template <typename Camera>
 inline constexpr bool kHasUnprojectKernels =
     std::is_same_v<Camera, EUCM<double>> || std::is_same_v<Camera, UCM<double>> ||
-    std::is_same_v<Camera, DoubleSphere<double>>;
+    std::is_same_v<Camera, DoubleSphere<double>> || std::is_same_v<Camera, FOV<double>>;
 
-/// Whether kernels.inc has a vector projection of Camera: those and UCM-D and
-/// pinhole (closed forms with a polynomial); KB4 and FOV (atan) project by their
-/// scalar code.
+/// Whether kernels.inc has a vector projection of Camera: those, UCM-D and
+/// pinhole (closed forms with a polynomial) and KB4 (with a vector atan2).
 template <typename Camera>
 inline constexpr bool kHasProjectKernels =
-    kHasUnprojectKernels<Camera> || std::is_same_v<Camera, UCMD<double>> || std::is_same_v<Camera, Pinhole<double>>;
+    kHasUnprojectKernels<Camera> || std::is_same_v<Camera, UCMD<double>> || std::is_same_v<Camera, Pinhole<double>> ||
+    std::is_same_v<Camera, KannalaBrandt4<double>>;
+
+/// How far a vector projection's pixels may lie from the scalar model's: each
+/// coordinate within kProjectTolerance (max(fu, fv) + |u|), u the scalar
+/// model's coordinate; 0 where the kernel is the scalar model bit for bit.
+/// KB4's and FOV's angles come from a vector atan2 (kernels.inc,
+/// atan2_upper): the largest difference measured over 2e6 random points on
+/// each of the five test cameras of each model was 1.1e-15 (max(fu, fv) + |u|)
+/// (6.8e-13 px; docs/benchmarks.md), so the bound leaves a margin of nine.
+/// The valid flags are the scalar model's in every case.
+template <typename Camera>
+inline constexpr double kProjectTolerance = 0.0;
+template <>
+inline constexpr double kProjectTolerance<KannalaBrandt4<double>> = 1e-14;
+template <>
+inline constexpr double kProjectTolerance<FOV<double>> = 1e-14;
+
+/// How far a vector unprojection's unit rays may lie from the scalar model's,
+/// each coordinate; 0 where bit for bit. FOV's sin and cos come from vector
+/// polynomials (kernels.inc, sin_cos_upper): the largest difference measured
+/// over 2e6 pixels on each of its five test cameras was 4.4e-16 (two ulps of
+/// 1), so the bound leaves a margin of nine. The valid flags are the scalar
+/// model's in every case.
+template <typename Camera>
+inline constexpr double kUnprojectTolerance = 0.0;
+template <>
+inline constexpr double kUnprojectTolerance<FOV<double>> = 4e-15;
 
 /// Whether either direction of Camera has vector kernels.
 template <typename Camera>

@@ -1,5 +1,5 @@
 // conica/batch/kernels.inc — the batch kernels of the models with closed
-// forms (EUCM, UCM and Double Sphere both ways; UCM-D and pinhole
+// forms (EUCM, UCM, Double Sphere and FOV both ways; UCM-D, pinhole and KB4
 // projection), written once over the vector type V (kLanes doubles), its mask
 // M and the row loads and stores of the including ISA header (avx512.hpp,
 // avx2.hpp, neon.hpp), which includes this file inside its namespace; no
@@ -10,7 +10,12 @@
 // rest. Every operation is the scalar model's (conica/models/*.hpp) in its
 // order (IEEE division and square root, no fused multiply-add), so that the
 // pixels, rays and valid flags are the scalar model's bit for bit, and every
-// output of an invalid row is NaN as the scalar model writes it.
+// output of an invalid row is NaN as the scalar model writes it. The
+// exceptions are std::atan2 (KB4 and FOV projection) and std::sin / std::cos
+// (FOV unprojection), replaced by vector polynomials that are not bit for bit
+// (atan2_upper and sin_cos_upper below): there the pixels and rays lie within
+// kProjectTolerance and kUnprojectTolerance (dispatch.hpp) of the scalar
+// model's, and the valid flags are still the scalar model's.
 
 inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -227,6 +232,221 @@ inline std::size_t project(const UCMD<double>& camera, const double* X, std::siz
     V mdx, mdy;
     distort(c, mx, my, mdx, mdy);
     store_rows(uv + 2 * i, select(ok, fu * mdx + u0, nan), select(ok, fv * mdy + v0, nan));
+    store_flags(valid + i, ok);
+  }
+  return i;
+}
+
+// atan2 in vector form, for KB4's and FOV's projections: not bit for bit the
+// scalar model's std::atan2 (glibc's is correctly rounded but scalar), but
+// within kAtan2Band of it (the measurement in docs/benchmarks.md); lanes whose
+// vector angle lies within that band of a validity limit are projected again
+// by the scalar model, so that the valid flags are always the scalar model's.
+
+/// pi / 4 as a double (its three low bits are zero, so K pi / 4 for K = 0..4
+/// is exact) and pi / 4 minus it (Cody and Waite's split).
+inline constexpr double kPiOver4Hi = 0x1.921fb54442d18p-1;
+inline constexpr double kPiOver4Lo = 0x1.1a62633145c07p-55;
+inline constexpr double kTanPiOver8 = 0.41421356237309503;
+
+/// Where the vector angle of atan2 may differ from std::atan2's (rad): lanes
+/// within it of a limit (theta_max, pi) are recomputed by the scalar model.
+/// Measured largest difference over 4e7 random arguments (directions over
+/// the half plane at scales 1e-30..1e30, and mixed magnitudes): 4.4e-16 rad,
+/// 2 ulps of the angle at most; 1e-14 leaves a margin of twenty.
+inline constexpr double kAtan2Band = 1e-14;
+
+/// atan2(y, x) for y >= 0 (or NaN), in [0, pi]: reduced to t = lo / hi in
+/// [0, 1], then to |t'| <= tan(pi / 8) by t' = (lo - hi) / (lo + hi) past
+/// it, atan(t') = t' + t'^3 R(t'^2) with R the degree-10 Chebyshev fit of
+/// (atan(t) - t) / t^3 in t^2 over [0, tan^2(pi / 8)] (mpmath.chebyfit at 40
+/// digits; its approximation error is below 1e-17 of atan there), and the
+/// octant K pi / 4 +- atan(t') put back with the low part of pi / 4. NaN in,
+/// NaN out; (0, 0) gives NaN (every caller's validity test rejects it).
+inline V atan2_upper(V y, V x) {
+  const V zero = splat(0.0), one = splat(1.0), minus_one = splat(-1.0);
+  const M neg = x < zero;
+  const V ax = select(neg, zero - x, x);
+  const M swap = y > ax;
+  const V lo = select(swap, ax, y), hi = select(swap, y, ax);
+  const M big = lo > splat(kTanPiOver8) * hi;
+  const V t = select(big, lo - hi, lo) / select(big, lo + hi, hi);
+  const V u = t * t;
+  V R = splat(-0.01917688711906226);
+  for (double c :
+       {0.03923165829558719, -0.0508544973794026, 0.0585814891280221, -0.06664511447381948, 0.07692183190826087,
+        -0.09090904578123903, 0.11111111015256361, -0.14285714284666542, 0.1999999999999552, -0.3333333333333333}) {
+    R = R * u + splat(c);
+  }
+  const V atan_t = t + (t * u) * R;
+  // theta = K pi / 4 + sign atan(t'): K = 0, 2 or 4 by the quadrant and octant, plus sign where t' was shifted.
+  const V sign = select(swap, select(neg, one, minus_one), select(neg, minus_one, one));
+  const V K = select(swap, splat(2.0), select(neg, splat(4.0), zero)) + select(big, sign, zero);
+  return K * splat(kPiOver4Hi) + (sign * atan_t + K * splat(kPiOver4Lo));
+}
+
+/// The rows of `lanes` (a mask of one vector's rows from X) projected again by the scalar model.
+template <typename Camera>
+void project_lanes_scalar(const Camera& camera, M lanes, const double* X, double* uv, bool* valid) {
+  bool redo[kLanes];
+  store_flags(redo, lanes);
+  for (std::size_t k = 0; k < kLanes; ++k) {
+    if (!redo[k]) continue;
+    Vec2<double> q;
+    valid[k] = camera.project(Eigen::Map<const Vec3<double>>(X + 3 * k), q);
+    uv[2 * k] = q[0];
+    uv[2 * k + 1] = q[1];
+  }
+}
+
+/// |a - b| <= band, lane by lane (false where either is NaN).
+inline M within(V a, V b, V band) {
+  const V d = a - b;
+  return band >= select(d < splat(0.0), splat(0.0) - d, d);
+}
+
+/// KannalaBrandt4::project: the near-axis series (bit for bit) where the
+/// scalar model takes it, atan2_upper elsewhere, the rows within kAtan2Band
+/// of theta_max by the scalar model; its unprojection (Newton) stays scalar.
+inline std::size_t project(const KannalaBrandt4<double>& camera, const double* X, std::size_t n, double* uv,
+                           bool* valid) {
+  const auto& p = camera.params();
+  const double theta_max = camera.theta_max();
+  const V k1 = splat(p[4]), k2 = splat(p[5]), k3 = splat(p[6]), k4 = splat(p[7]), fu = splat(p[0]), fv = splat(p[1]),
+          u0 = splat(p[2]), v0 = splat(p[3]), zero = splat(0.0), one = splat(1.0), inf = splat(kInfinity),
+          nan = splat(kNaN), small2 = splat(detail::kSmallAngle * detail::kSmallAngle), t_max = splat(theta_max),
+          t_max2 = splat(theta_max * theta_max), band = splat(kAtan2Band);
+  std::size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    V x, y, z;
+    load_rows(X + 3 * i, x, y, z);
+    const V r2 = x * x + y * y;
+    const M near = (z > zero) & (r2 < small2 * z * z);
+    // Away from the axis: theta = atan2(r, z), g = theta / r.
+    const V r = sqrt(r2), theta = atan2_upper(r, z);
+    V g = theta / r, t2 = theta * theta;
+    M ok = ((r > zero) | (z > zero)) & (theta < t_max) & (r < inf);
+    if (any(near)) {
+      // detail::atan_over_r_near_axis's g and t2 = r^2 g^2.
+      const V tt = r2 / (z * z), iz = one / z;
+      const V g_near = iz * (one + tt * (splat(-1.0 / 3) + tt * (splat(1.0 / 5) + tt * splat(-1.0 / 7))));
+      const V t2_near = r2 * g_near * g_near;
+      g = select(near, g_near, g);
+      t2 = select(near, t2_near, t2);
+      ok = (near & (t2_near < t_max2)) | (ok & !near);
+    }
+    const V Pg = (one + t2 * (k1 + t2 * (k2 + t2 * (k3 + t2 * k4)))) * g;  // poly(t2) g
+    store_rows(uv + 2 * i, select(ok, fu * (Pg * x) + u0, nan), select(ok, fv * (Pg * y) + v0, nan));
+    store_flags(valid + i, ok);
+    const M redo = within(theta, t_max, band) & !near;
+    if (any(redo)) project_lanes_scalar(camera, redo, X + 3 * i, uv + 2 * i, valid + i);
+  }
+  return i;
+}
+
+/// FOV's 2 tan(w / 2) and 1 / w, as its constructor computes them (c_, inv_w_).
+inline void fov_constants(const FOV<double>& camera, double& c, double& inv_w) {
+  const double w = camera.params()[4];
+  c = 2.0 * std::tan(w / 2.0);
+  inv_w = 1.0 / w;
+}
+
+/// FOV::project: the near-axis series (bit for bit) where the scalar model
+/// takes it, atan2_upper elsewhere, the rows whose angle lies within
+/// kAtan2Band of pi (valid_off_axis's a < pi) by the scalar model.
+inline std::size_t project(const FOV<double>& camera, const double* X, std::size_t n, double* uv, bool* valid) {
+  const auto& p = camera.params();
+  double c, inv_w;
+  fov_constants(camera, c, inv_w);
+  const V c2 = splat(c * c), c_over_w = splat(c * inv_w), fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]),
+          v0 = splat(p[3]), zero = splat(0.0), one = splat(1.0), inf = splat(kInfinity), nan = splat(kNaN),
+          small2 = splat(detail::kSmallAngle * detail::kSmallAngle), pi = splat(kPi), band = splat(kAtan2Band);
+  std::size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    V x, y, z;
+    load_rows(X + 3 * i, x, y, z);
+    const V s2 = c2 * (x * x + y * y);
+    const M near = (z > zero) & (s2 < small2 * z * z);
+    // Away from the axis: a = atan2(s, z), G = a / s, valid_off_axis.
+    const V s = sqrt(s2), a = atan2_upper(s, z);
+    V G = a / s;
+    M ok = ((s > zero) | (z > zero)) & (s < inf) & (a < pi);
+    if (any(near)) {
+      // detail::atan_over_r_near_axis's g (here G); every such point is valid.
+      const V tt = s2 / (z * z), iz = one / z;
+      G = select(near, iz * (one + tt * (splat(-1.0 / 3) + tt * (splat(1.0 / 5) + tt * splat(-1.0 / 7)))), G);
+      ok = near | ok;
+    }
+    const V g = c_over_w * G;
+    store_rows(uv + 2 * i, select(ok, fu * (g * x) + u0, nan), select(ok, fv * (g * y) + v0, nan));
+    store_flags(valid + i, ok);
+    const M redo = within(a, pi, band) & !near;
+    if (any(redo)) project_lanes_scalar(camera, redo, X + 3 * i, uv + 2 * i, valid + i);
+  }
+  return i;
+}
+
+/// sin(phi) and cos(phi) for phi in [0, pi] (NaN in, NaN out): reduced by
+/// j pi / 2 (j = 0, 1, 2, Cody and Waite's split, the subtraction of the high
+/// part exact by Sterbenz's lemma) to |r| <= pi / 4, where the Taylor series
+/// to r^17 and r^16 are below 1e-19 from sin and cos.
+inline void sin_cos_upper(V phi, V& sin_phi, V& cos_phi) {
+  const V zero = splat(0.0), one = splat(1.0);
+  const M past_1 = phi > splat(kPiOver4Hi), past_3 = phi > splat(3 * kPiOver4Hi);
+  const V j = select(past_3, splat(2.0), select(past_1, one, zero));
+  const V r = (phi - j * splat(2 * kPiOver4Hi)) - j * splat(2 * kPiOver4Lo);
+  const V u = r * r;
+  V S = splat(1.0 / 355687428096000.0), C = splat(1.0 / 20922789888000.0);  // 1 / 17!, 1 / 16!
+  for (double k : {-1.0 / 1307674368000.0, 1.0 / 6227020800.0, -1.0 / 39916800.0, 1.0 / 362880.0, -1.0 / 5040.0,
+                   1.0 / 120.0, -1.0 / 6.0}) {
+    S = S * u + splat(k);
+  }
+  for (double k : {-1.0 / 87178291200.0, 1.0 / 479001600.0, -1.0 / 3628800.0, 1.0 / 40320.0, -1.0 / 720.0, 1.0 / 24.0,
+                   -1.0 / 2.0}) {
+    C = C * u + splat(k);
+  }
+  const V sin_r = r + (r * u) * S, cos_r = one + u * C;
+  sin_phi = select(past_3, zero - sin_r, select(past_1, cos_r, sin_r));
+  cos_phi = select(past_3, zero - cos_r, select(past_1, zero - sin_r, cos_r));
+}
+
+/// FOV::unproject: the same flag (phi^2 < pi^2) and the same series near the
+/// centre, bit for bit; elsewhere sin and cos from sin_cos_upper, not bit for
+/// bit (rays within kUnprojectTolerance, dispatch.hpp).
+inline std::size_t unproject(const FOV<double>& camera, const double* uv, std::size_t n, double* rays, bool* valid) {
+  const auto& p = camera.params();
+  double c, inv_w;
+  fov_constants(camera, c, inv_w);
+  const double w_value = p[4];
+  const V w = splat(w_value), w2 = splat(w_value * w_value), cv = splat(c), fu = splat(p[0]), fv = splat(p[1]),
+          u0 = splat(p[2]), v0 = splat(p[3]), one = splat(1.0), nan = splat(kNaN), pi2 = splat(kPi * kPi),
+          small2 = splat(detail::kSmallAngle * detail::kSmallAngle);
+  std::size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    V u, v;
+    load_rows(uv + 2 * i, u, v);
+    const V mx = (u - u0) / fu, my = (v - v0) / fv;
+    const V phi2 = w2 * (mx * mx + my * my);
+    const M ok = phi2 < pi2;
+    const M centre = phi2 < small2;
+    const V phi = sqrt(phi2);
+    V sin_phi, cos_phi;
+    sin_cos_upper(phi, sin_phi, cos_phi);
+    V sinc = sin_phi / phi;
+    if (any(centre)) {
+      // detail::sinc_cos's series in phi^2.
+      const V t2 = phi2;
+      sinc = select(centre, one + t2 * (splat(-1.0 / 6) + t2 * (splat(1.0 / 120) + t2 * splat(-1.0 / 5040))), sinc);
+      cos_phi =
+          select(centre,
+                 one + t2 * (splat(-0.5) + t2 * (splat(1.0 / 24) + t2 * (splat(-1.0 / 720) + t2 * splat(1.0 / 40320)))),
+                 cos_phi);
+    }
+    // q = (w sinc(phi) m, c cos(phi)), then detail::normalized.
+    const V ws = w * sinc;
+    const V qx = ws * mx, qy = ws * my, qz = cv * cos_phi;
+    const V norm = select(ok, sqrt(qx * qx + qy * qy + qz * qz), nan);
+    store_rows(rays + 3 * i, qx / norm, qy / norm, qz / norm);
     store_flags(valid + i, ok);
   }
   return i;

@@ -16,6 +16,8 @@
 
 #include "conica/models/double_sphere.hpp"
 #include "conica/models/eucm.hpp"
+#include "conica/models/fov.hpp"
+#include "conica/models/kannala_brandt.hpp"
 #include "conica/models/pinhole.hpp"
 #include "conica/models/ucm.hpp"
 #include "conica/models/ucmd.hpp"
@@ -50,6 +52,7 @@ inline M operator<(V a, V b) { return {vcltq_f64(a.v, b.v)}; }
 inline M operator>(V a, V b) { return {vcgtq_f64(a.v, b.v)}; }
 inline M operator>=(V a, V b) { return {vcgeq_f64(a.v, b.v)}; }
 inline M operator&(M a, M b) { return {vandq_u64(a.m, b.m)}; }
+inline M operator|(M a, M b) { return {vorrq_u64(a.m, b.m)}; }
 inline M operator!(M a) { return {veorq_u64(a.m, vdupq_n_u64(~std::uint64_t(0)))}; }
 inline bool any(M a) { return (vgetq_lane_u64(a.m, 0) | vgetq_lane_u64(a.m, 1)) != 0; }
 /// m ? a : b, lane by lane.
