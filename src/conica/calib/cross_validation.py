@@ -59,8 +59,9 @@ __all__ = ["HALVES", "AUTOMATIC", "AUTOMATIC_MIN_FRAMES",
 HALVES = "halves"
 #: The ``cross_validate`` value of a calibration by default: the halves for
 #: the calibrated model alone where that check is cheap and can tell, that is
-#: a closed-form model (``conica.CLOSED_FORM_MODELS``: a few tenths of a
-#: second per half; the splined model's solves take tens of seconds) and at
+#: a closed-form model (``conica.CLOSED_FORM_MODELS``: both halves with their
+#: uncertainty maps take 1.1 s of CPU on the 34 jy frames with EUCM; the
+#: splined model's solves take tens of seconds) and at
 #: least :data:`AUTOMATIC_MIN_FRAMES` frames used; no cross-validation
 #: otherwise. Without it a stiff model's uncertainty, which propagates corner
 #: noise only, can look good where the halves differ by 4 times it (EUCM on
