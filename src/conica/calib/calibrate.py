@@ -53,6 +53,7 @@ from ..covered import covered_mask
 from ..diff import diff_grid, diff_statistics, projection_diff
 from ..errors import CalibrationError, InputError
 from ..models import CLOSED_FORM_MODELS, MODELS, CameraModel, model_class
+from ..tag_boards import AprilGrid, Charuco
 from ..targets import Checkerboard
 from .board_check import check_target
 from .compare import DEFAULT_FOLDS, choose_model, compare_models
@@ -253,11 +254,34 @@ def _cross_validate(obs: Observations, result: CalibrationResult, groups: Option
     return cross_validation_doc(groups, obs, split, fits)
 
 
+def _refinement_pass(obs: Observations, refine: Optional[bool], fixed: Fixed, bow: bool,
+                     log: Callable[[str], None]) -> Tuple[Observations, List[Dict[str, int]]]:
+    """``obs`` with the refinement pass's corners and the corners per pass
+    (``calibrate``'s ``refine``); ``obs`` and no passes when it does not run."""
+    automatic = refine is None
+    if automatic:
+        refine = isinstance(obs.board, (AprilGrid, Charuco))
+    if not refine:
+        return obs, []
+    try:
+        first = calibrate_observations(obs, "eucm", fixed=fixed if isinstance(fixed, Mapping) else None, bow=bow,
+                                       log=lambda message: None)
+    except CalibrationError as e:
+        if not automatic:
+            raise
+        log(f"refinement pass skipped: the first EUCM calibration failed ({e})")
+        return obs, []
+    refinement = refine_with_model(obs, first, log)
+    refined = refinement.observations
+    return refined, [{"pass": 1, "corners": refinement.found},
+                     {"pass": 2, "corners": refined.num_corners, "added": refinement.added}]
+
+
 def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[Checkerboard] = None,
               model: str = "eucm", out: Optional[PathLike] = None, force: bool = False, *,
               compare: Sequence[str] = (), folds: Optional[int] = None, fixed: Fixed = None,
               dsc: Optional[PathLike] = None, jobs: Optional[int] = None, quiet: bool = False,
-              use_cache: bool = True, refine: bool = False, bow: bool = True,
+              use_cache: bool = True, refine: Optional[bool] = None, bow: bool = True,
               cross_validate: Optional[PathLike] = AUTOMATIC,
               log: Callable[[str], None] = warn_to_stderr) -> CalibrationResult:
     """Calibrates ``model`` from images, folders of images or corner files.
@@ -284,7 +308,10 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
     jobs, quiet, use_cache : detection threads, no progress bar, detection cache
     refine : after a first EUCM calibration, add the corners the camera
         predicts and the image confirms (:mod:`conica.calib.refine`), then
-        calibrate from all of them; ``result.passes`` has the counts
+        calibrate from all of them; ``result.passes`` has the counts. None
+        (the default): for AprilGrid and ChArUco targets, whose detector
+        leaves the tags it cannot decode near a fisheye's rim, and skipped
+        with a message when the first calibration fails
     bow : solve a planar board's out-of-plane bow with everything else, where
         the views determine it (:mod:`conica.bow`; ``result.bow``,
         ``result.bow_effect``); False: the board is taken as flat
@@ -309,14 +336,7 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
     groups = None
     if group_file:
         groups = read_groups(cross_validate, obs, MIN_FRAMES)
-    passes = []
-    if refine:
-        first = calibrate_observations(obs, "eucm", fixed=fixed if isinstance(fixed, Mapping) else None, bow=bow,
-                                       log=lambda message: None)
-        refinement = refine_with_model(obs, first, log)
-        obs = refinement.observations
-        passes = [{"pass": 1, "corners": refinement.found},
-                  {"pass": 2, "corners": obs.num_corners, "added": refinement.added}]
+    obs, passes = _refinement_pass(obs, refine, fixed, bow, log)
     fixed_eucm = fixed_parameters("eucm", fixed, model)
     seeds = Seeds(obs, fixed_eucm, bow=bow)
     folds = DEFAULT_FOLDS if folds is None else folds

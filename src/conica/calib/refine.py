@@ -14,7 +14,16 @@ neighbour on the board. A corner the refinement moves further than
 :mod:`conica.calib.saddle` places each AprilGrid and ChArUco corner (as
 the detector does), with a radius sized to the same clearance, and one with
 no saddle there is not taken either; a checkerboard's corners stay as
-cornerSubPix put them, as its detector leaves them. The new corners join the frame
+cornerSubPix put them, as its detector leaves them. Where the window would
+be under 2 px (a ChArUco gap near a 195-degree rim is about a pixel wide),
+cornerSubPix has nothing to work with and the saddle fit starts from the
+prediction itself; a checkerboard corner there is not taken. Last, a corner
+is taken only within ``max(MAX_PREDICTION_ERROR_PX, MAX_PREDICTION_ERROR_RMS
+x`` the first solve's RMS) of its prediction: the model predicts to about
+its residuals (0.03-0.05 px on renders, within 0.53 px on the TUM-VI
+frames), and a fit that walked further has found another edge, such as the
+image circle's (three wrong ids of 5528 on rendered fisheye185 AprilGrid
+views, 3.7-7.9 px from their truth). The new corners join the frame
 and the camera is solved again by the caller; this is where a fisheye's
 rim gets corners whose tags the detector could not decode, as
 TartanCalib's iterative refinement does.
@@ -40,6 +49,8 @@ __all__ = ["refine_with_model", "Refinement"]
 WINDOW_FRACTION = 0.4
 MAX_SHIFT = 0.5
 EDGE_MARGIN_PX = 4.0
+MAX_PREDICTION_ERROR_PX = 1.0
+MAX_PREDICTION_ERROR_RMS = 5.0
 SUBPIX_CRITERIA = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 50, 1e-3)
 
 
@@ -56,6 +67,19 @@ def _nearest_neighbours(points: np.ndarray) -> np.ndarray:
     return np.argmin(d, axis=1)
 
 
+def _subpixel(gray: np.ndarray, predicted: np.ndarray, half: int):
+    """``(corners, moved)``: ``predicted`` ``(N, 2)`` refined by cornerSubPix in
+    a window of ``half``, and which of them it moved by a plausible amount;
+    under 2 px the predictions themselves, all taken (module text)."""
+    if half < 2:
+        return predicted.copy(), np.ones(len(predicted), dtype=bool)
+    start = predicted.astype(np.float32).reshape(-1, 1, 2)
+    refined = cv2.cornerSubPix(gray, start.copy(), (half, half), (-1, -1),
+                               SUBPIX_CRITERIA).reshape(-1, 2).astype(np.float64)
+    shift = np.linalg.norm(refined - predicted, axis=1)
+    return refined, (shift <= MAX_SHIFT * half) & (shift > 0)  # unmoved: no gradient, no corner
+
+
 def refine_with_model(obs: Observations, result: CalibrationResult,
                       log: Callable[[str], None] = lambda message: None) -> Refinement:
     """``obs`` with the corners the model predicts and the image confirms
@@ -67,6 +91,7 @@ def refine_with_model(obs: Observations, result: CalibrationResult,
     neighbour = _nearest_neighbours(points)
     spacing_m = np.linalg.norm(points - points[neighbour], axis=1)
     w, h = obs.image_size
+    max_error = max(MAX_PREDICTION_ERROR_PX, MAX_PREDICTION_ERROR_RMS * result.rms_px)
     frames, added = [], 0
     for frame in obs.frames:
         pose = result.poses.get(frame.name)
@@ -89,21 +114,18 @@ def refine_with_model(obs: Observations, result: CalibrationResult,
             frames.append(frame)
             continue
         px_per_m = np.linalg.norm(uv[todo] - uv[neighbour[todo]], axis=1) / spacing_m[todo]
-        halves = np.round(WINDOW_FRACTION * clearance * px_per_m)
-        keep = halves >= 2
-        todo, halves, px_per_m = todo[keep], np.minimum(halves[keep], 15).astype(int), px_per_m[keep]
+        halves = np.minimum(np.round(WINDOW_FRACTION * clearance * px_per_m), 15).astype(int)
+        keep = (halves >= 2) | saddle_fit
+        todo, halves, px_per_m = todo[keep], halves[keep], px_per_m[keep]
         radii = fit_radii(clearance * px_per_m)
         new_ids, new_uv = [], []
         for half in np.unique(halves):
             sel = todo[halves == half]
-            start = uv[sel].astype(np.float32).reshape(-1, 1, 2)
-            refined = cv2.cornerSubPix(gray, start.copy(), (int(half), int(half)), (-1, -1),
-                                       SUBPIX_CRITERIA).reshape(-1, 2).astype(np.float64)
-            shift = np.linalg.norm(refined - uv[sel], axis=1)
-            ok = (shift <= MAX_SHIFT * half) & (shift > 0)  # unmoved: no gradient, no corner
+            refined, ok = _subpixel(gray, uv[sel], int(half))
             if saddle_fit:
                 refined, saddle = saddle_points(gray, refined, radii[halves == half])
                 ok &= saddle
+            ok &= np.linalg.norm(refined - uv[sel], axis=1) <= max_error
             new_ids.append(sel[ok])
             new_uv.append(refined[ok])
         ids = np.concatenate([frame.ids, *new_ids])

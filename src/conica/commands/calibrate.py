@@ -186,10 +186,14 @@ def register(sub) -> None:
                    help="with --rig: a file of one line per frame naming each camera's image in --rig's order "
                         "(spaces or commas between them, - where a camera has none), instead of matching by name")
     p.add_argument("--dsc", help="BabelCalib target file for .orpc corner files")
-    p.add_argument("--refine", action="store_true",
-                   help="after a first calibration, find the corners it predicts that the detector missed (near "
-                        "the rim of a fisheye), refine them in a window sized to the local tag or square, and "
-                        "calibrate again; prints the corners per pass")
+    refine = p.add_mutually_exclusive_group()
+    refine.add_argument("--refine", action="store_true", default=None,
+                        help="after a first calibration, find the corners it predicts that the detector missed "
+                             "(near the rim of a fisheye), refine them in a window sized to the local tag or square, "
+                             "and calibrate again; prints the corners per pass (default for AprilGrid and ChArUco "
+                             "targets)")
+    refine.add_argument("--no-refine", dest="refine", action="store_false",
+                        help="calibrate from the detector's corners alone, also for AprilGrid and ChArUco targets")
     p.add_argument("--flat-board", action="store_true",
                    help="take the board as flat; by default a planar board's out-of-plane bow (mrcal's two "
                         "parabolic terms) is solved with the camera where the views determine it")
