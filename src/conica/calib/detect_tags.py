@@ -56,13 +56,15 @@ from typing import Optional
 import cv2
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, TargetError
+from ..multiboard import MultiBoard
 from ..tag_boards import AprilGrid, Charuco, aruco_dictionary
 from ..targets import Checkerboard
 from .detect import Detection, detect_checkerboard
 from .saddle import corner_clearance, fit_clearance, fit_radii, saddle_points
 
-__all__ = ["detect_target", "detect_aprilgrid", "detect_charuco", "aruco_parameters", "MAX_REFINE_SHIFT"]
+__all__ = ["detect_target", "detect_multiboard", "check_detectable", "detect_aprilgrid", "detect_charuco",
+           "aruco_parameters", "MAX_REFINE_SHIFT"]
 
 #: cornerSubPix half-window as a fraction of the gap square's side in pixels.
 WINDOW_FRACTION = 0.4
@@ -163,10 +165,46 @@ def _px_per_m(corners: np.ndarray, ids: np.ndarray, board: Charuco) -> np.ndarra
     return np.linalg.norm(corners - corners[nearest], axis=1) / d[np.arange(ids.size), nearest]
 
 
+def check_detectable(target: MultiBoard) -> None:
+    """TargetError unless every board of ``target`` is an AprilGrid or a
+    ChArUco board with a dictionary of its own: the tags' dictionary is what
+    tells one board's corners from another's in an image."""
+    seen = {}  # marker family (4x4_50 and 4x4_100 share their first 50 codes) -> board
+    for k, board in enumerate(target.boards):
+        if not isinstance(board, (AprilGrid, Charuco)):
+            raise TargetError(f"board {k} of the multi-board target is a {board.name}: only AprilGrid and ChArUco "
+                              "boards of a multi-board target are detected in images (give its corners in corner "
+                              "files, .json or BabelCalib's .orpc)")
+        family = board.dictionary.rsplit("_", 1)[0] if board.dictionary[0].isdigit() else board.dictionary
+        if family in seen:
+            raise TargetError(f"boards {seen[family]} and {k} of the multi-board target both use {family} markers "
+                              f"({target.boards[seen[family]].dictionary}, {board.dictionary}), so their tags cannot "
+                              "be told apart in an image; give each board a marker family of its own")
+        seen[family] = k
+
+
+def detect_multiboard(gray: np.ndarray, target: MultiBoard) -> Optional[Detection]:
+    """Every board of ``target`` found in ``gray`` by its own detector, its
+    ids offset to the target's (``target.offsets``), or None where none is."""
+    check_detectable(target)
+    ids, corners = [], []
+    for offset, board in zip(target.offsets, target.boards):
+        found = detect_target(gray, board)
+        if found is not None:
+            ids.append(found.point_ids(board) + offset)
+            corners.append(found.corners_px)
+    if not ids:
+        return None
+    return Detection(corners_px=np.concatenate(corners), method="multiboard", orientation="ids",
+                     ids=np.concatenate(ids))
+
+
 def detect_target(gray: np.ndarray, target) -> Optional[Detection]:
     """The corners of ``target`` in ``gray`` by its detector, or None;
-    InputError for a target that is not detected in images (a multi-board
-    target: give its corners in corner files)."""
+    InputError for a target that is not detected in images (BabelCalib's
+    point boards: give their corners in corner files)."""
+    if isinstance(target, MultiBoard):
+        return detect_multiboard(gray, target)
     if isinstance(target, Checkerboard):
         return detect_checkerboard(gray, target)
     if isinstance(target, AprilGrid):

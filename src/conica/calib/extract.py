@@ -39,9 +39,10 @@ from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 from ..limits import available_memory
+from ..multiboard import MultiBoard
 from .cache import DetectionCache
 from .detect import Detection, detection_bytes
-from .detect_tags import detect_target
+from .detect_tags import check_detectable, detect_target
 from .images import DECODE_BYTES_PER_PIXEL, ImageReadError, decode_gray, read_image_bytes
 from .observations import Frame, Observations
 from .poses import MIN_CORNERS_FOR_POSE
@@ -142,6 +143,8 @@ def extract_corners(images: Sequence[Path], board, *, jobs: Optional[int] = None
     ``jobs`` threads (default: every core); ``cache`` defaults to
     :class:`DetectionCache` in its default folder; ``use_cache=False``
     neither reads nor writes it."""
+    if isinstance(board, MultiBoard):
+        check_detectable(board)
     jobs = jobs or os.cpu_count() or 1
     cache = cache or DetectionCache()
     skipped: Dict[str, str] = {}

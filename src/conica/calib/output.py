@@ -165,7 +165,8 @@ def _poses_csv(result: CalibrationResult) -> str:
 
 def written_files(result: CalibrationResult) -> list:
     """The files :func:`write_results` writes for ``result``."""
-    optional = {"comparison.json": result.comparison, "cross_validation.json": result.cross_validation}
+    optional = {CLOSED_FORM_FILE: result.closed_form, "comparison.json": result.comparison,
+                "cross_validation.json": result.cross_validation}
     return [f for f in RESULT_FILES if optional.get(f, True) is not None]
 
 

@@ -11,6 +11,7 @@ import cv2
 import numpy as np
 
 from ..bow import bent_points, can_bow
+from ..multiboard import MultiBoard
 from ..targets import Checkerboard
 from ..transforms import compose, transform
 from .folder import new_folder
@@ -18,7 +19,7 @@ from .lens import Lens
 from .poses import sample_poses
 from .presets import resolve_lens
 from .proxy import pose_proxy
-from .render import Appearance, Renderer
+from .render import Appearance, Renderer, seen_points
 from .truth import FrameTruth, Truth, write_truth
 
 __all__ = ["DEFAULT_BOARD", "render_dataset"]
@@ -31,6 +32,9 @@ Progress = Callable[[int, int], None]
 #: The smallest spacing of a coded board's proxy corners in pixels: about a
 #: tag's (or a square's) side, so that the codes' bits are a few pixels wide.
 CODED_MIN_PROXY_SQUARE_PX = 20.0
+#: The largest tilt of a multi-board target's proxy from facing the camera:
+#: its boards already stand at an angle to it (55 degrees for a cube corner).
+MULTIBOARD_MAX_TILT_DEG = 30.0
 
 
 def render_dataset(lens: Union[Lens, str], out, frames: int = 30, board=None,
@@ -51,8 +55,11 @@ def render_dataset(lens: Union[Lens, str], out, frames: int = 30, board=None,
     ``progress(done, total)`` is called after each image. ``board`` is a
     Checkerboard, an AprilGrid or a ChArUco board; a coded board is placed
     by its proxy checkerboard (:mod:`conica.synth.proxy`), and with
-    ``partial`` so that parts of it may leave the image or the image circle.
-    A corner that does not project has NaN pixels in the truth. ``bow``
+    ``partial`` so that parts of it may leave the image or the image circle;
+    a multi-board target (:class:`~conica.multiboard.MultiBoard`) likewise,
+    each ray showing the nearest of its boards. A corner that does not
+    project, or (multi-board) that the camera does not see (on a board's
+    back or behind another board), has NaN pixels in the truth. ``bow``
     (b_x, b_y, metres: :mod:`conica.bow`) bends a planar board; the
     truth's corners are those of the bent board.
     """
@@ -68,6 +75,8 @@ def render_dataset(lens: Union[Lens, str], out, frames: int = 30, board=None,
     with new_folder(out, force=force, may_replace=may_replace) as tmp:
         proxy, T_proxy_board = pose_proxy(board, partial)
         limits = {} if proxy is board else {"min_square_px": CODED_MIN_PROXY_SQUARE_PX}
+        if isinstance(board, MultiBoard):
+            limits["max_tilt_deg"] = MULTIBOARD_MAX_TILT_DEG
         poses = [compose(T, T_proxy_board)
                  for T in sample_poses(lens.camera, proxy, frames, rng, max_angle=lens.half_fov, **limits)]
         renderer = Renderer(lens.camera, supersample, lens.half_fov)
@@ -79,6 +88,8 @@ def render_dataset(lens: Union[Lens, str], out, frames: int = 30, board=None,
             if not cv2.imwrite(str(tmp / name), image):
                 raise OSError(f"{tmp / name}: cannot write the image")
             corners, valid = lens.camera.project(transform(T, points))
+            if isinstance(board, MultiBoard):
+                valid &= seen_points(board, T, look.margin_squares)
             corners[~valid] = np.nan
             records.append(FrameTruth(image=name, T_cam_board=T, corners_px=corners))
             if progress:

@@ -12,6 +12,11 @@ filter, so edges are anti-aliased. Then, per image: a small Gaussian blur
 brightness gradient in a random direction (uneven light), Gaussian noise,
 and black wherever the lens lights no ray (outside the image circle).
 
+A multi-board target is rendered board by board into one depth buffer:
+each sub-pixel shows the nearest board its ray meets, and a board seen from
+behind its unprinted back (:func:`faces_camera`); :func:`seen_points` says
+which of its corners the camera sees, for the truth.
+
 The rays do not depend on the board or its pose, so a :class:`Renderer`
 unprojects once and renders any number of frames from them.
 """
@@ -26,10 +31,11 @@ import numpy as np
 
 from ..bow import bow_height
 from ..models import CameraModel
+from ..multiboard import MultiBoard
 from ..targets import Checkerboard
-from ..transforms import POSE_SIZE, pose_rotation
+from ..transforms import POSE_SIZE, compose, pose_rotation, transform
 
-__all__ = ["Appearance", "Renderer", "render_board"]
+__all__ = ["Appearance", "Renderer", "faces_camera", "render_board", "seen_points"]
 
 RandomLike = Union[None, int, np.random.Generator]
 
@@ -50,6 +56,39 @@ class Appearance:
 
 
 _MISS = -1.0e4  # a lookup position far outside any square table: the background
+
+
+def faces_camera(board, T_cam_board: np.ndarray) -> bool:
+    """Whether the camera sees the printed face of the planar ``board`` at
+    ``T_cam_board``: the face is on the board's -z side (a checkerboard,
+    ChArUco) or +z side (Kalibr's AprilGrid, whose y runs up the print)."""
+    face = pose_rotation(T_cam_board)[:, 2] * (1.0 if board.pattern().y_up else -1.0)
+    return bool(face @ -np.asarray(T_cam_board[4:], dtype=np.float64) > 0)
+
+
+def seen_points(target: MultiBoard, T_cam_target: np.ndarray, margin_squares: int) -> np.ndarray:
+    """``(N,)``: which points of a multi-board target the camera sees at
+    ``T_cam_target``: on a board that faces it (:func:`faces_camera`), and
+    with no board (its pattern and white margin of ``margin_squares``, as
+    rendered) on the ray in front of them."""
+    X = transform(T_cam_target, target.points)
+    distance = np.linalg.norm(X, axis=1)
+    rays = X / distance[:, None]
+    seen = np.ones(target.num_points, dtype=bool)
+    for k, (board, T) in enumerate(zip(target.boards, target.poses)):
+        T_cam_board = compose(T_cam_target, T)
+        if not faces_camera(board, T_cam_board):
+            seen[target.offsets[k]:target.offsets[k + 1]] = False
+        R, t = pose_rotation(T_cam_board), T_cam_board[4:]
+        pattern = board.pattern(margin_squares)
+        rows, cols = pattern.black.shape
+        with np.errstate(divide="ignore", invalid="ignore"):
+            depth = (R[:, 2] @ t) / (rays @ R[:, 2])
+            p = (depth[:, None] * rays - t) @ R  # the hits in the board's frame
+            on_board = (p[:, 0] >= pattern.x0) & (p[:, 0] <= pattern.x0 + cols * pattern.cell) \
+                & (p[:, 1] >= pattern.y0) & (p[:, 1] <= pattern.y0 + rows * pattern.cell)
+            seen &= ~(on_board & (depth > 0) & (depth < distance * (1 - 1e-9)))
+    return seen
 
 
 def subpixel_offsets(s: int):
@@ -135,7 +174,19 @@ class Renderer:
         T = np.asarray(T_cam_board, dtype=np.float64)
         if T.shape != (POSE_SIZE,) or not np.isfinite(T).all():
             raise ValueError(f"T_cam_board must be a finite pose (qw qx qy qz tx ty tz), got shape {T.shape}")
-        R, t = pose_rotation(T), T[4:]
+        if isinstance(board, MultiBoard):
+            self._target_levels(board, T, appearance)
+        else:
+            self._plane_levels(board, pose_rotation(T), T[4:], appearance, bow, self._levels,
+                               float(appearance.background))
+        self._levels *= self._lit
+        return self._box_average(self._levels)
+
+    def _plane_levels(self, board, R, t, appearance: Appearance, bow, out: np.ndarray, off_board: float):
+        """Fills ``out`` (the sub-pixels) with the levels of the planar ``board``
+        at rotation ``R`` and translation ``t``, ``off_board`` where a ray
+        misses its pattern (its white margin included); returns the rays'
+        depths to its plane (a view of a work buffer, overwritten by the next call)."""
         # The board plane in the camera frame: X = R p + t with p_z = 0. A ray d
         # meets it at depth lam = (n . t) / (n . d), n = R e_z, and the board
         # point there is p = R^T (lam d - t). Below, x and y are in squares and
@@ -158,10 +209,23 @@ class Renderer:
             x, y = self._bent_hits(board, R, t, pattern, shifts, np.asarray(bow, dtype=np.float64))
         levels = np.where(pattern.black, appearance.black, appearance.white).astype(np.float32)
         cv2.remap(levels, x.reshape(self._fine_shape), y.reshape(self._fine_shape),
-                  cv2.INTER_NEAREST, dst=self._levels, borderMode=cv2.BORDER_CONSTANT,
-                  borderValue=float(appearance.background))
-        self._levels *= self._lit
-        return self._box_average(self._levels)
+                  cv2.INTER_NEAREST, dst=out, borderMode=cv2.BORDER_CONSTANT, borderValue=off_board)
+        return lam
+
+    def _target_levels(self, target: MultiBoard, T_cam_target: np.ndarray, appearance: Appearance) -> None:
+        """Fills ``self._levels`` with a multi-board target: each sub-pixel
+        takes the nearest board its ray meets (a depth buffer), and a board
+        seen from behind is its unprinted back, at the background level."""
+        nearest = np.full(self._fine_shape, np.inf, dtype=np.float32)
+        self._levels.fill(appearance.background)
+        levels = np.empty(self._fine_shape, dtype=np.float32)
+        for board, T in zip(target.boards, target.poses):
+            T_cam_board = compose(T_cam_target, T)
+            R, t = pose_rotation(T_cam_board), T_cam_board[4:]
+            lam = self._plane_levels(board, R, t, appearance, None, levels, -1.0).reshape(self._fine_shape)
+            closer = (levels >= 0) & (lam < nearest)
+            nearest[closer] = lam[closer]
+            self._levels[closer] = levels[closer] if faces_camera(board, T_cam_board) else appearance.background
 
     def _bent_hits(self, board, R, t, pattern, shifts, bow):
         """Where the rays meet the bent board (heights :func:`conica.bow.bow_height`),
