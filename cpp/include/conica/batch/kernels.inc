@@ -344,20 +344,12 @@ inline std::size_t project(const KannalaBrandt4<double>& camera, const double* X
   return i;
 }
 
-/// FOV's 2 tan(w / 2) and 1 / w, as its constructor computes them (c_, inv_w_).
-inline void fov_constants(const FOV<double>& camera, double& c, double& inv_w) {
-  const double w = camera.params()[4];
-  c = 2.0 * std::tan(w / 2.0);
-  inv_w = 1.0 / w;
-}
-
 /// FOV::project: the near-axis series (bit for bit) where the scalar model
 /// takes it, atan2_upper elsewhere, the rows whose angle lies within
 /// kAtan2Band of pi (valid_off_axis's a < pi) by the scalar model.
 inline std::size_t project(const FOV<double>& camera, const double* X, std::size_t n, double* uv, bool* valid) {
   const auto& p = camera.params();
-  double c, inv_w;
-  fov_constants(camera, c, inv_w);
+  const double c = camera.c(), inv_w = camera.inv_w();
   const V c2 = splat(c * c), c_over_w = splat(c * inv_w), fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]),
           v0 = splat(p[3]), zero = splat(0.0), one = splat(1.0), inf = splat(kInfinity), nan = splat(kNaN),
           small2 = splat(detail::kSmallAngle * detail::kSmallAngle), pi = splat(kPi), band = splat(kAtan2Band);
@@ -415,8 +407,7 @@ inline void sin_cos_upper(V phi, V& sin_phi, V& cos_phi) {
 /// bit (rays within kUnprojectTolerance, dispatch.hpp).
 inline std::size_t unproject(const FOV<double>& camera, const double* uv, std::size_t n, double* rays, bool* valid) {
   const auto& p = camera.params();
-  double c, inv_w;
-  fov_constants(camera, c, inv_w);
+  const double c = camera.c();
   const double w_value = p[4];
   const V w = splat(w_value), w2 = splat(w_value * w_value), cv = splat(c), fu = splat(p[0]), fv = splat(p[1]),
           u0 = splat(p[2]), v0 = splat(p[3]), one = splat(1.0), nan = splat(kNaN), pi2 = splat(kPi * kPi),

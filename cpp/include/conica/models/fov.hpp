@@ -87,6 +87,10 @@ class FOV {
       : params_(params), c_(Scalar(2) * tan_of(params[4] / Scalar(2))), inv_w_(Scalar(1) / params[4]) {}
   const Params& params() const { return params_; }
 
+  /// 2 tan(w / 2) and 1 / w as the constructor computed them (the batch kernels use them).
+  const Scalar& c() const { return c_; }
+  const Scalar& inv_w() const { return inv_w_; }
+
   /// Parameter domain: common checks, w in (0, pi).
   static bool params_valid(const Params& p, std::string* why = nullptr) {
     if (!detail::check_common_params(p, kParamNames, why)) return false;

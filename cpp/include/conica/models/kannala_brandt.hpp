@@ -69,6 +69,14 @@ class KannalaBrandt4 {
 
   /// The largest ray angle from the optical axis that projects validly.
   double theta_max() const { return theta_max_; }
+  /// theta_d(theta_max): unproject accepts |m| below it (near the axis, |m|^2 below its square).
+  double theta_d_max() const { return theta_d_max_; }
+  /// e1..e4 of the first guess theta = theta_d (1 + e1 theta_d^2 + ... + e4 theta_d^8) of unproject's solve.
+  const std::array<double, 4>& inverse_series() const { return inverse_series_; }
+
+  /// Newton steps on t2 near the axis: quadratic from t2 = td2, whose error
+  /// there is below k1 * 1e-4 relative, so 4 steps reach double precision.
+  static constexpr int kNearAxisNewtonSteps = 4;
 
   bool valid(const Vec3<Scalar>& X) const {
     using std::atan2;
@@ -198,10 +206,6 @@ class KannalaBrandt4 {
   }
 
  private:
-  /// Newton steps on t2 near the axis: quadratic from t2 = td2, whose error
-  /// there is below k1 * 1e-4 relative, so 4 steps reach double precision.
-  static constexpr int kNearAxisNewtonSteps = 4;
-
   /// P(theta) = theta_d / theta = 1 + k1 t2 + k2 t2^2 + k3 t2^3 + k4 t2^4.
   Scalar poly(const Scalar& t2) const {
     return Scalar(1) + t2 * (params_[4] + t2 * (params_[5] + t2 * (params_[6] + t2 * params_[7])));

@@ -67,6 +67,8 @@ class Pinhole {
 
   /// The largest r^2 = (x^2 + y^2) / z^2 that projects validly.
   double fold_r2() const { return distortion_.fold_r2(); }
+  /// The radial-tangential distortion (eq. 5, 7) and its inverse (the batch kernels use its constants).
+  const detail::RadialTangential<Scalar>& distortion() const { return distortion_; }
 
   bool valid(const Vec3<Scalar>& X) const {
     return X[2] > Scalar(0) && distortion_.valid_r2((X[0] * X[0] + X[1] * X[1]) / (X[2] * X[2]));

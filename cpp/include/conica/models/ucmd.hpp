@@ -65,6 +65,8 @@ class UCMD {
 
   /// The largest r^2 on the unit UCM's normalised plane (before distortion) that projects validly.
   double fold_r2() const { return distortion_.fold_r2(); }
+  /// The radial-tangential distortion (eq. 5, 7) and its inverse (the batch kernels use its constants).
+  const detail::RadialTangential<Scalar>& distortion() const { return distortion_; }
 
   static bool params_valid(const Params& p, std::string* why = nullptr) {
     if (!detail::check_common_params(p, kParamNames, why)) return false;

@@ -22,6 +22,13 @@ double normalized_tolerance(double f, double scale) {
   return std::max(kUnprojectTolerancePx / f, 8 * double(std::numeric_limits<Base>::epsilon()) * (1 + scale));
 }
 
+/// solve_increasing's iteration cap.
+inline constexpr int kSolveIncreasingMaxIterations = 200;
+/// solve_increasing takes plain Newton steps while |f - target| < this times
+/// target: there f is within a factor 2 of its root value, where Newton is
+/// already quadratic.
+inline constexpr double kSolveIncreasingPlainStepResidual = 0.5;
+
 /// Solves f(x) = target > 0 for x in (lo, hi), where f is increasing and
 /// positive on (lo, hi] and f(lo) <= target <= f(hi), from the first guess
 /// `root`, and leaves the solution in `root`. `f_and_df(x, f, df)` evaluates
@@ -40,14 +47,10 @@ double normalized_tolerance(double f, double scale) {
 /// kb4's theta < theta_max.
 template <typename F>
 bool solve_increasing(F&& f_and_df, double target, double lo, double hi, double tol, double& root) {
-  constexpr int kMaxIterations = 200;
-  // Plain steps while |f - target| < kPlainStepResidual * target: there f is
-  // within a factor 2 of its root value, where Newton is already quadratic.
-  constexpr double kPlainStepResidual = 0.5;
   double x = root;
   if (!(x > lo && x < hi)) x = lo > 0 ? std::sqrt(lo * hi) : 0.5 * hi;
   double f, df, previous_error = std::numeric_limits<double>::infinity();
-  for (int it = 0; it < kMaxIterations; ++it) {
+  for (int it = 0; it < kSolveIncreasingMaxIterations; ++it) {
     f_and_df(x, f, df);
     const double residual = f - target, error = std::abs(residual);
     if (error <= tol) {
@@ -55,7 +58,7 @@ bool solve_increasing(F&& f_and_df, double target, double lo, double hi, double 
       return true;
     }
     (residual > 0 ? hi : lo) = x;
-    const bool plain = error < kPlainStepResidual * target && error < previous_error;
+    const bool plain = error < kSolveIncreasingPlainStepResidual * target && error < previous_error;
     previous_error = error;
     // Log space: Newton on log f(e^u) = log target, u <- u - log(f / target) / (x f' / f).
     const double next = plain ? x - residual / df : x * std::exp(-std::log(f / target) * f / (x * df));

@@ -39,6 +39,10 @@ class RadialTangential {
 
   /// r^2 on the normalised plane where the mapping stops being invertible.
   double fold_r2() const { return fold_r2_; }
+  /// e1, e2 of undistort's first guess m = md (1 + e1 |md|^2 + e2 |md|^4).
+  const std::array<double, 2>& inverse_series() const { return inverse_series_; }
+  /// The most Newton steps undistort takes from that guess before the robust path.
+  static constexpr int kSeriesNewtonSteps = 8;  // quadratic convergence needs 2 to 4 over an image
   template <typename T>
   bool valid_r2(const T& r2) const {
     return scalar_part(r2) < fold_r2_;
@@ -159,13 +163,12 @@ class RadialTangential {
   /// squaredNorm and products of a vector just stored as two scalars stall on
   /// store forwarding, which made the binding's batch loop 1.8 times slower.
   bool newton_from_series(const Vec2<double>& md, double tolerance, Vec2<double>& m, Mat22<double>& J) const {
-    constexpr int kMaxIterations = 8;  // quadratic convergence needs 2 to 4 over an image
     const double s = md[0] * md[0] + md[1] * md[1];
     const double scale = 1 + s * (inverse_series_[0] + s * inverse_series_[1]);
     m = {md[0] * scale, md[1] * scale};
     if (!valid_r2(m[0] * m[0] + m[1] * m[1])) return false;
     double previous_error2 = std::numeric_limits<double>::infinity();
-    for (int it = 0; it < kMaxIterations; ++it) {
+    for (int it = 0; it < kSeriesNewtonSteps; ++it) {
       const Vec2<double> md_at_m = distort_with<double>(cd_, m, &J, nullptr);
       const double ex = md_at_m[0] - md[0], ey = md_at_m[1] - md[1], error2 = ex * ex + ey * ey;
       if (!(error2 < previous_error2)) return false;
