@@ -1,8 +1,8 @@
 """The stated bounds of the batch kernels that are not the scalar model bit
 for bit (docs/benchmarks.md; kProjectTolerance and kUnprojectTolerance in
 cpp/include/conica/batch/dispatch.hpp): KB4's and FOV's projections take
-their angle from a vector atan2 and FOV's unprojection its sine and cosine
-from vector polynomials, so their pixels and rays may differ from the scalar
+their angle from a vector atan2 and FOV's and KB4's unprojections their
+sine and cosine from vector polynomials, so their pixels and rays may differ from the scalar
 model's (the calls with jacobians=True) by a few ulps; their valid flags
 never do. Every other batch call is compared bit for bit."""
 
@@ -15,7 +15,7 @@ import conica
 # Each pixel coordinate u within PROJECT_TOLERANCE (max(fu, fv) + |u|) of the scalar model's u.
 PROJECT_TOLERANCE = {"kb4": 1e-14, "fov": 1e-14}
 # Each coordinate of a unit ray within UNPROJECT_TOLERANCE of the scalar model's.
-UNPROJECT_TOLERANCE = {"fov": 4e-15}
+UNPROJECT_TOLERANCE = {"fov": 4e-15, "kb4": 2e-15}
 _MODEL_OF_CLASS = {cls: name for name, cls in conica.MODELS.items()}
 
 

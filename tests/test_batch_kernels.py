@@ -1,6 +1,6 @@
 """The batch calls run conica/batch.hpp: vector kernels (AVX-512, AVX2 or
-NEON, whichever this CPU has; EUCM, UCM, Double Sphere and FOV both ways,
-UCM-D, pinhole and KB4 projection) and the scalar model for the rest. They
+NEON, whichever this CPU has; EUCM, UCM, Double Sphere, FOV and KB4 both
+ways, UCM-D and pinhole projection) and the scalar model for the rest. They
 must give the scalar model's results bit for bit, but for the pixels and
 rays of the kernels with a vector atan2, sin or cos (KB4 and FOV), which
 must lie within the bounds stated in docs/benchmarks.md (batch_bounds.py;
@@ -56,7 +56,7 @@ VECTORISED = ("eucm", "ucm", "ds", "fov", "ucmd", "pinhole", "kb4")  # with vect
 
 
 def _isas(model: str) -> list[str]:
-    """Every ISA for the models with kernels (ucmd, pinhole and kb4: projection only); the others run their
+    """Every ISA for the models with kernels (ucmd and pinhole: projection only); the others run their
     scalar loop under any, so the default only."""
     return ISAS if model in VECTORISED else [_core.batch_isa()]
 

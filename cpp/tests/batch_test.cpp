@@ -9,9 +9,10 @@
 // across threads. The expected values are the scalar model's own project and
 // unproject, row by row: the kernels must reproduce exactly those, but for
 // the pixels and rays of the kernels with a vector atan2, sin or cos (KB4 and
-// FOV projection, FOV unprojection), which must lie within
-// batch_detail::kProjectTolerance and kUnprojectTolerance of them (their valid
-// flags are still exact).
+// FOV both ways), which must lie within batch_detail::kProjectTolerance and
+// kUnprojectTolerance of them (their valid flags are still exact). The
+// iterative unprojections (KB4, UCM-D, pinhole) are also tried at their rims,
+// where their solves take the most steps.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -42,9 +43,10 @@ struct IsaGuard {
   ~IsaGuard() { conica::set_batch_isa(saved); }
 };
 
-/// The pixel at normalised radius^2 r2 on the diagonal, for the models whose
-/// unprojection ends at a radius (EUCM alpha > 0.5: eq. 39; DS alpha > 0.5;
-/// UCM xi > 1): that radius and just inside and outside it.
+/// The normalised radii^2 where a model's unprojection ends or changes its
+/// path (EUCM alpha > 0.5: eq. 39; DS alpha > 0.5; UCM xi > 1; KB4: the rim
+/// theta_d_max, where its Newton solve needs the most steps, and the switch
+/// to the near-axis series at kSmallAngle).
 template <typename Model>
 std::vector<double> boundary_radii2(const Model& cam) {
   const auto& p = cam.params();
@@ -54,8 +56,38 @@ std::vector<double> boundary_radii2(const Model& cam) {
     if (p[5] > 0.5) return {1 / (2 * p[5] - 1)};
   } else if constexpr (std::is_same_v<Model, conica::UCM<double>>) {
     if (p[4] > 1) return {1 / (p[4] * p[4] - 1)};
+  } else if constexpr (std::is_same_v<Model, conica::KannalaBrandt4<double>>) {
+    return {cam.theta_d_max() * cam.theta_d_max(), conica::detail::kSmallAngle * conica::detail::kSmallAngle};
   }
   return {};
+}
+
+/// For the models that distort the normalised plane (pinhole, UCM-D), the
+/// radii^2 there, before distortion, where unprojection ends: the fold, where
+/// the Newton solve from the series gives up and the robust path takes over
+/// (without a fold, the far field r = 10 and 1000, where the series diverges
+/// and the robust path's radial solve takes log-space steps), and UCM-D's
+/// xi > 1 limit of the lift.
+template <typename Model>
+std::vector<double> undistorted_boundary_radii2(const Model& cam) {
+  std::vector<double> radii2;
+  if constexpr (std::is_same_v<Model, conica::Pinhole<double>> || std::is_same_v<Model, conica::UCMD<double>>) {
+    radii2 = std::isfinite(cam.fold_r2()) ? std::vector<double>{cam.fold_r2()} : std::vector<double>{1e2, 1e6};
+  }
+  if constexpr (std::is_same_v<Model, conica::UCMD<double>>) {
+    const double xi = cam.params()[4];
+    if (xi > 1) radii2.push_back(1 / (xi * xi - 1));
+  }
+  return radii2;
+}
+
+/// The normalised pixel (before K) of m = (x, y): the distortion of the models that have one, else m.
+template <typename Model>
+Vec2d distorted(const Model& cam, double x, double y) {
+  if constexpr (std::is_same_v<Model, conica::Pinhole<double>> || std::is_same_v<Model, conica::UCMD<double>>) {
+    return cam.distortion().distort(Vec2d(x, y));
+  }
+  return {x, y};
 }
 
 /// Pixels: the principal point, non-finite pixels, pixels at and around the
@@ -70,6 +102,15 @@ std::vector<double> test_pixels(const Model& cam, const Sample& s, std::mt19937_
     for (double scale : {1 - 1e-12, 1 - 1e-16, 1.0, 1 + 1e-16, 1 + 1e-12}) {
       const double r = std::sqrt(r2 * scale / 2);
       uv.insert(uv.end(), {u0 + p[0] * r, v0 + p[1] * r, u0 - p[0] * r * std::sqrt(2.0), v0});
+    }
+  }
+  for (double r2 : undistorted_boundary_radii2(cam)) {
+    if (!std::isfinite(r2)) continue;
+    for (double scale : {1 - 1e-6, 1 - 1e-12, 1 - 1e-16, 1.0, 1 + 1e-16, 1 + 1e-12}) {
+      const double r = std::sqrt(r2 * scale / 2);
+      for (const Vec2d& md : {distorted(cam, r, r), distorted(cam, -r * std::sqrt(2.0), 0.0)}) {
+        uv.insert(uv.end(), {u0 + p[0] * md[0], v0 + p[1] * md[1]});
+      }
     }
   }
   std::uniform_real_distribution<double> u(-s.width, 2.0 * s.width), v(-s.height, 2.0 * s.height);
@@ -264,6 +305,65 @@ TEST(BatchLimitAngle, FovRaysNextToStraightBackKeepTheScalarFlags) {
     conica::FOV<double>::Params p;
     p << 500, 500, 320, 240, w;
     expect_limit_rays_match(conica::FOV<double>(p), "fov w=" + std::to_string(w));
+  }
+}
+
+/// `count` pixels at random azimuths whose radius (normalised, before the
+/// distortion of the models that have one) lies within up to 1e-3 relative
+/// of each of the model's boundary radii (log-uniform offsets from 1e-16):
+/// where the iterative unprojections need the most steps, bisect, take their
+/// log-space steps or fall back to their robust path.
+template <typename Model>
+std::vector<double> rim_pixels(const Model& cam, int count, std::mt19937_64& rng) {
+  const auto& p = cam.params();
+  std::uniform_real_distribution<double> azimuth(0, 2 * conica::kPi), log_offset(-16, -3);
+  std::vector<double> radii2 = boundary_radii2(cam), undistorted = undistorted_boundary_radii2(cam), uv;
+  for (const bool distort : {false, true}) {
+    for (double r2 : distort ? undistorted : radii2) {
+      if (!std::isfinite(r2)) continue;
+      for (int i = 0; i < count; ++i) {
+        const double r = std::sqrt(r2) * (1 + (i % 2 ? 1 : -1) * std::pow(10.0, log_offset(rng))), a = azimuth(rng);
+        const Vec2d md =
+            distort ? distorted(cam, r * std::cos(a), r * std::sin(a)) : Vec2d(r * std::cos(a), r * std::sin(a));
+        uv.insert(uv.end(), {p[2] + p[0] * md[0], p[3] + p[1] * md[1]});
+      }
+    }
+  }
+  return uv;
+}
+
+/// rim_pixels unprojected under every ISA at the lengths the first test uses.
+template <typename Model>
+void expect_rim_pixels_match(const Model& cam, const std::string& name) {
+  const IsaGuard guard;
+  std::mt19937_64 rng(kSeed);
+  const std::vector<double> uv = rim_pixels(cam, 2000, rng);
+  ASSERT_GT(uv.size(), 0u) << name;
+  for (conica::BatchIsa isa : conica::available_batch_isas()) {
+    conica::set_batch_isa(isa);
+    for (std::size_t n :
+         {std::size_t(0), std::size_t(1), std::size_t(7), std::size_t(9), std::size_t(17), uv.size() / 2}) {
+      expect_unproject_matches(cam, uv, n,
+                               std::string(conica::to_string(isa)) + " " + name + " n=" + std::to_string(n));
+    }
+  }
+}
+
+// The iterative unprojections (KB4, UCM-D, pinhole) at their rims, on every
+// test camera and on a KB4 lens that folds (k1 = -0.25: theta_max 1.1547),
+// where the solve's last steps bracket a root of vanishing slope.
+TYPED_TEST(BatchApi, PixelsAtTheRimWhereNewtonNeedsTheMostStepsGiveTheScalarModel) {
+  using Model = TypeParam;
+  if constexpr (std::is_same_v<Model, conica::KannalaBrandt4<double>> || std::is_same_v<Model, conica::UCMD<double>> ||
+                std::is_same_v<Model, conica::Pinhole<double>>) {
+    for (const Sample& s : SamplesOf<Model>::get()) expect_rim_pixels_match(make_model<Model>(s), s.name);
+    if constexpr (std::is_same_v<Model, conica::KannalaBrandt4<double>>) {
+      conica::KannalaBrandt4<double>::Params p;
+      p << 300, 300, 320, 240, -0.25, 0, 0, 0;
+      expect_rim_pixels_match(conica::KannalaBrandt4<double>(p), "kb4 k1=-0.25");
+    }
+  } else {
+    GTEST_SKIP() << "closed-form unprojection: no iterations";
   }
 }
 

@@ -61,6 +61,10 @@ inline bool any(M a) { return _mm256_movemask_pd(a.m) != 0; }
 /// m ? a : b, lane by lane.
 inline V select(M m, V a, V b) { return {_mm256_blendv_pd(b.v, a.v, m.m)}; }
 
+/// The lanes of p[0..kLanes), and written back (for the lanes a kernel hands to scalar code).
+inline V load(const double* p) { return {_mm256_loadu_pd(p)}; }
+inline void store(double* p, V a) { _mm256_storeu_pd(p, a.v); }
+
 /// x, y, z of the four rows p[0..12) (rows of three): pairs of rows loaded
 /// as 128-bit halves, then one shuffle per coordinate.
 inline void load_rows(const double* p, V& x, V& y, V& z) {

@@ -64,6 +64,10 @@ inline bool any(M a) { return a.m != 0; }
 /// m ? a : b, lane by lane.
 inline V select(M m, V a, V b) { return {_mm512_mask_blend_pd(m.m, b.v, a.v)}; }
 
+/// The lanes of p[0..kLanes), and written back (for the lanes a kernel hands to scalar code).
+inline V load(const double* p) { return {_mm512_loadu_pd(p)}; }
+inline void store(double* p, V a) { _mm512_storeu_pd(p, a.v); }
+
 /// x, y, z of the eight rows p[0..24) (rows of three).
 inline void load_rows(const double* p, V& x, V& y, V& z) {
   const __m512d r0 = _mm512_loadu_pd(p), r1 = _mm512_loadu_pd(p + 8), r2 = _mm512_loadu_pd(p + 16);

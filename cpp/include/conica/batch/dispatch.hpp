@@ -22,20 +22,21 @@
 
 namespace conica::batch_detail {
 
-/// Whether kernels.inc has a vector unprojection of Camera (the closed-form
-/// models EUCM, UCM, Double Sphere and FOV); the others unproject by their
-/// scalar (iterative) code on every row.
+/// Whether kernels.inc has a vector unprojection of Camera: the closed-form
+/// models EUCM, UCM, Double Sphere and FOV, and KB4 (its Newton solve lane by
+/// lane); the others unproject by their scalar (iterative) code on every row.
 template <typename Camera>
 inline constexpr bool kHasUnprojectKernels =
     std::is_same_v<Camera, EUCM<double>> || std::is_same_v<Camera, UCM<double>> ||
-    std::is_same_v<Camera, DoubleSphere<double>> || std::is_same_v<Camera, FOV<double>>;
+    std::is_same_v<Camera, DoubleSphere<double>> || std::is_same_v<Camera, FOV<double>> ||
+    std::is_same_v<Camera, KannalaBrandt4<double>>;
 
-/// Whether kernels.inc has a vector projection of Camera: those, UCM-D and
-/// pinhole (closed forms with a polynomial) and KB4 (with a vector atan2).
+/// Whether kernels.inc has a vector projection of Camera: EUCM, UCM, Double
+/// Sphere, FOV and KB4 (with a vector atan2), UCM-D and pinhole (closed forms
+/// with a polynomial).
 template <typename Camera>
 inline constexpr bool kHasProjectKernels =
-    kHasUnprojectKernels<Camera> || std::is_same_v<Camera, UCMD<double>> || std::is_same_v<Camera, Pinhole<double>> ||
-    std::is_same_v<Camera, KannalaBrandt4<double>>;
+    kHasUnprojectKernels<Camera> || std::is_same_v<Camera, UCMD<double>> || std::is_same_v<Camera, Pinhole<double>>;
 
 /// How far a vector projection's pixels may lie from the scalar model's: each
 /// coordinate within kProjectTolerance (max(fu, fv) + |u|), u the scalar
@@ -53,15 +54,19 @@ template <>
 inline constexpr double kProjectTolerance<FOV<double>> = 1e-14;
 
 /// How far a vector unprojection's unit rays may lie from the scalar model's,
-/// each coordinate; 0 where bit for bit. FOV's sin and cos come from vector
-/// polynomials (kernels.inc, sin_cos_upper): the largest difference measured
-/// over 2e6 pixels on each of its five test cameras was 4.4e-16 (two ulps of
-/// 1), so the bound leaves a margin of nine. The valid flags are the scalar
-/// model's in every case.
+/// each coordinate; 0 where bit for bit. FOV's and KB4's sin and cos come from
+/// vector polynomials (kernels.inc, sin_cos_upper): the largest difference
+/// measured over 2e6 pixels on each of the five test cameras was 4.4e-16 for
+/// FOV (two ulps of 1) and 2.2e-16 for KB4 (its theta is the scalar model's
+/// bit for bit; a quarter of the pixels within 1e-6 of the rim theta_d_max,
+/// AVX2 and AVX-512 alike; docs/benchmarks.md), so the bounds leave margins of
+/// nine. The valid flags are the scalar model's in every case.
 template <typename Camera>
 inline constexpr double kUnprojectTolerance = 0.0;
 template <>
 inline constexpr double kUnprojectTolerance<FOV<double>> = 4e-15;
+template <>
+inline constexpr double kUnprojectTolerance<KannalaBrandt4<double>> = 2e-15;
 
 /// Whether either direction of Camera has vector kernels.
 template <typename Camera>

@@ -1,6 +1,7 @@
-// conica/batch/kernels.inc — the batch kernels of the models with closed
-// forms (EUCM, UCM, Double Sphere and FOV both ways; UCM-D, pinhole and KB4
-// projection), written once over the vector type V (kLanes doubles), its mask
+// conica/batch/kernels.inc — the batch kernels of EUCM, UCM, Double Sphere,
+// FOV and KB4 both ways and of UCM-D and pinhole projection (KB4's
+// unprojection its Newton solve lane by lane), written once over the vector
+// type V (kLanes doubles), its mask
 // M and the row loads and stores of the including ISA header (avx512.hpp,
 // avx2.hpp, neon.hpp), which includes this file inside its namespace; no
 // include guard.
@@ -12,7 +13,7 @@
 // pixels, rays and valid flags are the scalar model's bit for bit, and every
 // output of an invalid row is NaN as the scalar model writes it. The
 // exceptions are std::atan2 (KB4 and FOV projection) and std::sin / std::cos
-// (FOV unprojection), replaced by vector polynomials that are not bit for bit
+// (KB4 and FOV unprojection), replaced by vector polynomials that are not bit for bit
 // (atan2_upper and sin_cos_upper below): there the pixels and rays lie within
 // kProjectTolerance and kUnprojectTolerance (dispatch.hpp) of the scalar
 // model's, and the valid flags are still the scalar model's.
@@ -299,23 +300,26 @@ void project_lanes_scalar(const Camera& camera, M lanes, const double* X, double
   }
 }
 
+/// |a| lane by lane (NaN stays NaN).
+inline V abs(V a) { return select(a < splat(0.0), splat(0.0) - a, a); }
+
 /// |a - b| <= band, lane by lane (false where either is NaN).
-inline M within(V a, V b, V band) {
-  const V d = a - b;
-  return band >= select(d < splat(0.0), splat(0.0) - d, d);
-}
+inline M within(V a, V b, V band) { return band >= abs(a - b); }
+
+/// KannalaBrandt4's poly(t2) = theta_d / theta, k = k1..k4.
+inline V kb4_poly(const V (&k)[4], V t2) { return splat(1.0) + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3]))); }
 
 /// KannalaBrandt4::project: the near-axis series (bit for bit) where the
 /// scalar model takes it, atan2_upper elsewhere, the rows within kAtan2Band
-/// of theta_max by the scalar model; its unprojection (Newton) stays scalar.
+/// of theta_max by the scalar model.
 inline std::size_t project(const KannalaBrandt4<double>& camera, const double* X, std::size_t n, double* uv,
                            bool* valid) {
   const auto& p = camera.params();
   const double theta_max = camera.theta_max();
-  const V k1 = splat(p[4]), k2 = splat(p[5]), k3 = splat(p[6]), k4 = splat(p[7]), fu = splat(p[0]), fv = splat(p[1]),
-          u0 = splat(p[2]), v0 = splat(p[3]), zero = splat(0.0), one = splat(1.0), inf = splat(kInfinity),
-          nan = splat(kNaN), small2 = splat(detail::kSmallAngle * detail::kSmallAngle), t_max = splat(theta_max),
-          t_max2 = splat(theta_max * theta_max), band = splat(kAtan2Band);
+  const V k[4] = {splat(p[4]), splat(p[5]), splat(p[6]), splat(p[7])};
+  const V fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]), v0 = splat(p[3]), zero = splat(0.0), one = splat(1.0),
+          inf = splat(kInfinity), nan = splat(kNaN), small2 = splat(detail::kSmallAngle * detail::kSmallAngle),
+          t_max = splat(theta_max), t_max2 = splat(theta_max * theta_max), band = splat(kAtan2Band);
   std::size_t i = 0;
   for (; i + kLanes <= n; i += kLanes) {
     V x, y, z;
@@ -335,7 +339,7 @@ inline std::size_t project(const KannalaBrandt4<double>& camera, const double* X
       t2 = select(near, t2_near, t2);
       ok = (near & (t2_near < t_max2)) | (ok & !near);
     }
-    const V Pg = (one + t2 * (k1 + t2 * (k2 + t2 * (k3 + t2 * k4)))) * g;  // poly(t2) g
+    const V Pg = kb4_poly(k, t2) * g;
     store_rows(uv + 2 * i, select(ok, fu * (Pg * x) + u0, nan), select(ok, fv * (Pg * y) + v0, nan));
     store_flags(valid + i, ok);
     const M redo = within(theta, t_max, band) & !near;
@@ -438,6 +442,140 @@ inline std::size_t unproject(const FOV<double>& camera, const double* uv, std::s
     const V qx = ws * mx, qy = ws * my, qz = cv * cos_phi;
     const V norm = select(ok, sqrt(qx * qx + qy * qy + qz * qz), nan);
     store_rows(rays + 3 * i, qx / norm, qy / norm, qz / norm);
+    store_flags(valid + i, ok);
+  }
+  return i;
+}
+
+/// The rows of `lanes` (a mask of one vector's rows from uv) unprojected again by the scalar model.
+template <typename Camera>
+void unproject_lanes_scalar(const Camera& camera, M lanes, const double* uv, double* rays, bool* valid) {
+  bool redo[kLanes];
+  store_flags(redo, lanes);
+  for (std::size_t k = 0; k < kLanes; ++k) {
+    if (!redo[k]) continue;
+    Vec3<double> r;
+    valid[k] = camera.unproject(Eigen::Map<const Vec2<double>>(uv + 2 * k), r);
+    Eigen::Map<Vec3<double>>(rays + 3 * k) = r;
+  }
+}
+
+/// KannalaBrandt4's theta_d_of and d_theta_d_of (Estrin's form, in its order) of theta, k = k1..k4.
+inline void kb4_theta_d(const V (&k)[4], V theta, V& f, V& df) {
+  const V one = splat(1.0), t2 = theta * theta, t4 = t2 * t2;
+  f = theta * ((one + k[0] * t2) + t4 * ((k[1] + k[2] * t2) + t4 * k[3]));
+  df = (one + splat(3.0) * k[0] * t2) + t4 * ((splat(5.0) * k[1] + splat(7.0) * k[2] * t2) + t4 * (splat(9.0) * k[3]));
+}
+
+/// detail::solve_increasing for KB4's theta_d(theta) = target on (0, hi),
+/// lane by lane from the first guess x, for the lanes of `active`: the same
+/// steps, bracket, stopping rule and iteration cap, each lane stopping at its
+/// own iteration (the others' updates masked). Its log-space steps (std::exp
+/// and std::log, taken far from the root) are computed lane by lane by the
+/// same scalar expression. Returns the lanes that converged; x holds theta.
+inline M kb4_solve(const V (&k)[4], V target, V hi_value, V tol, M active, V& x) {
+  const V zero = splat(0.0), half = splat(0.5), inf = splat(kInfinity),
+          half_target = splat(detail::kSolveIncreasingPlainStepResidual) * target,
+          width_k = splat(4 * std::numeric_limits<double>::epsilon());
+  V lo = zero, hi = hi_value, previous_error = inf, f, df;
+  x = select((x > lo) & (hi > x), x, half * hi);  // lo = 0: the middle of (0, hi)
+  M converged = active & !active;                 // no lane yet
+  for (int it = 0; it < detail::kSolveIncreasingMaxIterations && any(active); ++it) {
+    kb4_theta_d(k, x, f, df);
+    const V residual = f - target, error = abs(residual);
+    const M done = active & (tol >= error);
+    converged = converged | done;
+    active = active & !done;
+    const M above = residual > zero;
+    hi = select(active & above, x, hi);
+    lo = select(active & !above, x, lo);
+    const M plain = (error < half_target) & (error < previous_error);
+    previous_error = select(active, error, previous_error);
+    V next = x - residual / df;
+    const M log_step = active & !plain;
+    if (any(log_step)) {
+      double xs[kLanes], fs[kLanes], dfs[kLanes], ts[kLanes], nexts[kLanes];
+      bool lanes[kLanes];
+      store(xs, x);
+      store(fs, f);
+      store(dfs, df);
+      store(ts, target);
+      store(nexts, next);
+      store_flags(lanes, log_step);
+      for (std::size_t j = 0; j < kLanes; ++j) {
+        if (lanes[j]) nexts[j] = xs[j] * std::exp(-std::log(fs[j] / ts[j]) * fs[j] / (xs[j] * dfs[j]));
+      }
+      next = load(nexts);
+    }
+    const V bisect = select(lo > zero, sqrt(lo * hi), half * hi);
+    x = select(active, select((next > lo) & (hi > next), next, bisect), x);
+    // The bracket collapsed: the scalar solver's last evaluation decides.
+    const M collapsed = active & (width_k * hi >= hi - lo);
+    if (any(collapsed)) {
+      kb4_theta_d(k, x, f, df);
+      converged = converged | (collapsed & (tol >= abs(f - target)));
+      active = active & !collapsed;
+    }
+  }
+  if (any(active)) {  // the iteration cap: as the bracket's collapse
+    kb4_theta_d(k, x, f, df);
+    converged = converged | (active & (tol >= abs(f - target)));
+  }
+  return converged;
+}
+
+/// KannalaBrandt4::unproject: near the axis its Newton steps on theta^2 and
+/// series, bit for bit; elsewhere its solve of theta_d(theta) = |m| by
+/// kb4_solve, the same iterations on every lane, so that theta and the valid
+/// flags are the scalar model's bit for bit, and the ray from sin_cos_upper
+/// (within kUnprojectTolerance, dispatch.hpp).
+inline std::size_t unproject(const KannalaBrandt4<double>& camera, const double* uv, std::size_t n, double* rays,
+                             bool* valid) {
+  const auto& p = camera.params();
+  const std::array<double, 4>& e = camera.inverse_series();
+  const double theta_d_max = camera.theta_d_max();
+  const V k[4] = {splat(p[4]), splat(p[5]), splat(p[6]), splat(p[7])};
+  const V fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]), v0 = splat(p[3]), one = splat(1.0), nan = splat(kNaN),
+          small2 = splat(detail::kSmallAngle * detail::kSmallAngle), td_max = splat(theta_d_max),
+          td_max2 = splat(theta_d_max * theta_d_max), e0 = splat(e[0]), e1 = splat(e[1]), e2 = splat(e[2]),
+          e3 = splat(e[3]), t_max = splat(camera.theta_max()), half = splat(0.5),
+          tol_f = splat(detail::kUnprojectTolerancePx / std::max(p[0], p[1])),
+          tol_k = splat(8 * std::numeric_limits<double>::epsilon());
+  std::size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    V u, v;
+    load_rows(uv + 2 * i, u, v);
+    const V mx = (u - u0) / fu, my = (v - v0) / fv;
+    const V td2 = mx * mx + my * my;
+    const M near = td2 < small2;
+    // Away from the axis: theta from solve_theta, s = sin(theta) / theta_d.
+    const V theta_d = sqrt(td2), inv_theta_d = one / theta_d;
+    const V tol_s = tol_k * (one + theta_d);  // detail::normalized_tolerance, as std::max(tol_f, tol_s)
+    const V tol = select(tol_f < tol_s, tol_s, tol_f);
+    const V td4 = td2 * td2;
+    V theta = theta_d * ((one + e0 * td2) + td4 * ((e1 + e2 * td2) + td4 * e3));
+    M ok = kb4_solve(k, theta_d, t_max, half * tol, (theta_d < td_max) & !near, theta);
+    V sin_theta, cos_theta;
+    sin_cos_upper(theta, sin_theta, cos_theta);
+    V s = sin_theta * inv_theta_d;
+    if (any(near)) {
+      // Newton on t2 P(t2)^2 = td2 from t2 = td2, then detail::sinc_cos's series and s = sinc / P.
+      V t2 = td2;
+      for (int it = 0; it < KannalaBrandt4<double>::kNearAxisNewtonSteps; ++it) {
+        const V P = kb4_poly(k, t2);
+        const V Q = splat(2.0) * k[0] +
+                    t2 * (splat(4.0) * k[1] + t2 * (splat(6.0) * k[2] + t2 * splat(8.0) * k[3]));  // P' / theta
+        t2 = t2 - (t2 * P * P - td2) / (P * P + t2 * P * Q);
+      }
+      const V sinc = one + t2 * (splat(-1.0 / 6) + t2 * (splat(1.0 / 120) + t2 * splat(-1.0 / 5040)));
+      const V cos_near =
+          one + t2 * (splat(-0.5) + t2 * (splat(1.0 / 24) + t2 * (splat(-1.0 / 720) + t2 * splat(1.0 / 40320))));
+      s = select(near, sinc / kb4_poly(k, t2), s);
+      cos_theta = select(near, cos_near, cos_theta);
+      ok = (near & (td2 < td_max2)) | (ok & !near);
+    }
+    s = select(ok, s, nan);
+    store_rows(rays + 3 * i, s * mx, s * my, select(ok, cos_theta, nan));
     store_flags(valid + i, ok);
   }
   return i;

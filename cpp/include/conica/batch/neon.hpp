@@ -58,6 +58,10 @@ inline bool any(M a) { return (vgetq_lane_u64(a.m, 0) | vgetq_lane_u64(a.m, 1)) 
 /// m ? a : b, lane by lane.
 inline V select(M m, V a, V b) { return {vbslq_f64(m.m, a.v, b.v)}; }
 
+/// The lanes of p[0..kLanes), and written back (for the lanes a kernel hands to scalar code).
+inline V load(const double* p) { return {vld1q_f64(p)}; }
+inline void store(double* p, V a) { vst1q_f64(p, a.v); }
+
 /// x, y, z of the two rows p[0..6).
 inline void load_rows(const double* p, V& x, V& y, V& z) {
   const float64x2x3_t r = vld3q_f64(p);
