@@ -1,6 +1,6 @@
 """The batch calls run conica/batch.hpp: vector kernels (AVX-512, AVX2 or
-NEON, whichever this CPU has; EUCM, UCM, Double Sphere, FOV and KB4 both
-ways, UCM-D and pinhole projection) and the scalar model for the rest. They
+NEON, whichever this CPU has; every model both ways but the splined EUCM)
+and the scalar model for the rest. They
 must give the scalar model's results bit for bit, but for the pixels and
 rays of the kernels with a vector atan2, sin or cos (KB4 and FOV), which
 must lie within the bounds stated in docs/benchmarks.md (batch_bounds.py;
@@ -52,12 +52,11 @@ def _mixed_pixels(cam, n: int, rng: np.random.Generator) -> np.ndarray:
     return np.ascontiguousarray(uv)
 
 
-VECTORISED = ("eucm", "ucm", "ds", "fov", "ucmd", "pinhole", "kb4")  # with vector kernels (conica/batch/kernels.inc)
+VECTORISED = ("eucm", "ucm", "ds", "fov", "ucmd", "pinhole", "kb4")  # both ways (conica/batch/kernels.inc)
 
 
 def _isas(model: str) -> list[str]:
-    """Every ISA for the models with kernels (ucmd and pinhole: projection only); the others run their
-    scalar loop under any, so the default only."""
+    """Every ISA for the models with kernels; eucm_spline runs its scalar loop under any, so the default only."""
     return ISAS if model in VECTORISED else [_core.batch_isa()]
 
 

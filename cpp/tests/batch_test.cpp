@@ -10,9 +10,10 @@
 // unproject, row by row: the kernels must reproduce exactly those, but for
 // the pixels and rays of the kernels with a vector atan2, sin or cos (KB4 and
 // FOV both ways), which must lie within batch_detail::kProjectTolerance and
-// kUnprojectTolerance of them (their valid flags are still exact). The
-// iterative unprojections (KB4, UCM-D, pinhole) are also tried at their rims,
-// where their solves take the most steps.
+// kUnprojectTolerance of them (their valid flags are still exact); UCM-D's
+// and pinhole's iterative unprojections are bit for bit. The iterative
+// unprojections (KB4, UCM-D, pinhole) are also tried at their rims, where
+// their solves take the most steps.
 #include <gtest/gtest.h>
 
 #include <algorithm>

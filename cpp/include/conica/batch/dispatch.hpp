@@ -23,20 +23,20 @@
 namespace conica::batch_detail {
 
 /// Whether kernels.inc has a vector unprojection of Camera: the closed-form
-/// models EUCM, UCM, Double Sphere and FOV, and KB4 (its Newton solve lane by
-/// lane); the others unproject by their scalar (iterative) code on every row.
+/// models EUCM, UCM, Double Sphere and FOV, and the iterative KB4, UCM-D and
+/// pinhole (their Newton solves lane by lane). EUCM-spline has none and runs
+/// its scalar code on every row.
 template <typename Camera>
 inline constexpr bool kHasUnprojectKernels =
     std::is_same_v<Camera, EUCM<double>> || std::is_same_v<Camera, UCM<double>> ||
     std::is_same_v<Camera, DoubleSphere<double>> || std::is_same_v<Camera, FOV<double>> ||
-    std::is_same_v<Camera, KannalaBrandt4<double>>;
+    std::is_same_v<Camera, KannalaBrandt4<double>> || std::is_same_v<Camera, UCMD<double>> ||
+    std::is_same_v<Camera, Pinhole<double>>;
 
-/// Whether kernels.inc has a vector projection of Camera: EUCM, UCM, Double
-/// Sphere, FOV and KB4 (with a vector atan2), UCM-D and pinhole (closed forms
-/// with a polynomial).
+/// Whether kernels.inc has a vector projection of Camera: the same models
+/// (KB4 and FOV with a vector atan2).
 template <typename Camera>
-inline constexpr bool kHasProjectKernels =
-    kHasUnprojectKernels<Camera> || std::is_same_v<Camera, UCMD<double>> || std::is_same_v<Camera, Pinhole<double>>;
+inline constexpr bool kHasProjectKernels = kHasUnprojectKernels<Camera>;
 
 /// How far a vector projection's pixels may lie from the scalar model's: each
 /// coordinate within kProjectTolerance (max(fu, fv) + |u|), u the scalar

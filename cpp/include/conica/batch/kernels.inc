@@ -99,23 +99,33 @@ inline std::size_t project(const UCM<double>& camera, const double* X, std::size
   return i;
 }
 
+/// UCM::unproject's lift of m (on its normalised plane) onto the unit sphere,
+/// disc_k = 1 - xi^2: the ray r (NaN where it fails) and its valid flag.
+inline M ucm_lift(V xi, V disc_k, V mx, V my, V& rx, V& ry, V& rz) {
+  const V one = splat(1.0);
+  const V r2 = mx * mx + my * my;
+  const V disc = one + disc_k * r2;
+  const M ok = (disc >= splat(0.0)) & (r2 < splat(kInfinity));
+  const V k = select(ok, (xi + sqrt(disc)) / (one + r2), splat(kNaN));
+  rx = k * mx;
+  ry = k * my;
+  rz = k - xi;
+  return ok;
+}
+
 /// UCM::unproject (the lift onto the unit sphere).
 inline std::size_t unproject(const UCM<double>& camera, const double* uv, std::size_t n, double* rays, bool* valid) {
   const auto& p = camera.params();
   const double xi_value = p[4];
-  const V xi = splat(xi_value), disc_k = splat(1.0 - xi_value * xi_value), one = splat(1.0), zero = splat(0.0),
-          inf = splat(kInfinity), nan = splat(kNaN), fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]),
-          v0 = splat(p[3]);
+  const V xi = splat(xi_value), disc_k = splat(1.0 - xi_value * xi_value), fu = splat(p[0]), fv = splat(p[1]),
+          u0 = splat(p[2]), v0 = splat(p[3]);
   std::size_t i = 0;
   for (; i + kLanes <= n; i += kLanes) {
     V u, v;
     load_rows(uv + 2 * i, u, v);
-    const V mx = (u - u0) / fu, my = (v - v0) / fv;
-    const V r2 = mx * mx + my * my;
-    const V disc = one + disc_k * r2;
-    const M ok = (disc >= zero) & (r2 < inf);
-    const V k = select(ok, (xi + sqrt(disc)) / (one + r2), nan);
-    store_rows(rays + 3 * i, k * mx, k * my, k - xi);
+    V rx, ry, rz;
+    const M ok = ucm_lift(xi, disc_k, (u - u0) / fu, (v - v0) / fv, rx, ry, rz);
+    store_rows(rays + 3 * i, rx, ry, rz);
     store_flags(valid + i, ok);
   }
   return i;
@@ -175,24 +185,57 @@ inline std::size_t unproject(const DoubleSphere<double>& camera, const double* u
   return i;
 }
 
+/// d md / d m of the distortion: [[j00, j01], [j01, j11]] (symmetric).
+struct DistortionJacobian {
+  V j00, j01, j11;
+};
+
 /// detail::RadialTangential::distort_with (eq. 5, 7) of the points (x, y) on
-/// the normalised plane, coefficients c in its order k1..k6, p1, p2.
-inline void distort(const V (&c)[8], V x, V y, V& mdx, V& mdy) {
+/// the normalised plane, coefficients c in its order k1..k6, p1, p2, and
+/// where J is given its d_md_d_m, in its order.
+inline void distort(const V (&c)[8], V x, V y, V& mdx, V& mdy, DistortionJacobian* J = nullptr) {
   const V one = splat(1.0), two = splat(2.0), &p1 = c[6], &p2 = c[7];
   const V r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
   const V num = one + c[0] * r2 + c[1] * r4 + c[2] * r6;
   const V den = one + c[3] * r2 + c[4] * r4 + c[5] * r6;
-  const V D = num * (one / den);
+  const V inv_den = one / den;
+  const V D = num * inv_den;
   mdx = x * D + two * p1 * x * y + p2 * (r2 + two * x * x);
   mdy = y * D + p1 * (r2 + two * y * y) + two * p2 * x * y;
+  if (J) {
+    const V three = splat(3.0), six = splat(6.0);
+    const V d_num = c[0] + two * c[1] * r2 + three * c[2] * r4;
+    const V d_den = c[3] + two * c[4] * r2 + three * c[5] * r4;
+    const V dD_dr2 = (d_num - D * d_den) * inv_den;
+    J->j01 = two * x * y * dD_dr2 + two * p1 * x + two * p2 * y;
+    J->j00 = D + two * x * x * dD_dr2 + two * p1 * y + six * p2 * x;
+    J->j11 = D + two * y * y * dD_dr2 + six * p1 * y + two * p2 * x;
+  }
 }
 
-/// Pinhole::project (eq. 3-5 and its valid); its unprojection is iterative and stays scalar.
+/// Pinhole's coefficients in RadialTangential's order (its kCoeffOfParam:
+/// params k1 k2 p1 p2 k3 k4 k5 k6 into k1..k6, p1, p2).
+inline void distortion_coeffs(const Pinhole<double>& camera, V (&c)[8]) {
+  const auto& p = camera.params();
+  const V coeffs[8] = {splat(p[4]),  splat(p[5]),  splat(p[8]), splat(p[9]),
+                       splat(p[10]), splat(p[11]), splat(p[6]), splat(p[7])};
+  for (int j = 0; j < 8; ++j) c[j] = coeffs[j];
+}
+
+/// UCMD's coefficients in RadialTangential's order (its kCoeffOfParam: params
+/// k1 k2 k3 k4 k5 into k1, k2, k3 and the tangential p1, p2; k4..k6 of eq. 5 are 0).
+inline void distortion_coeffs(const UCMD<double>& camera, V (&c)[8]) {
+  const auto& p = camera.params();
+  const V zero = splat(0.0);
+  const V coeffs[8] = {splat(p[5]), splat(p[6]), splat(p[7]), zero, zero, zero, splat(p[8]), splat(p[9])};
+  for (int j = 0; j < 8; ++j) c[j] = coeffs[j];
+}
+
+/// Pinhole::project (eq. 3-5 and its valid).
 inline std::size_t project(const Pinhole<double>& camera, const double* X, std::size_t n, double* uv, bool* valid) {
   const auto& p = camera.params();
-  // Pinhole's kCoeffOfParam: params k1 k2 p1 p2 k3 k4 k5 k6 into k1..k6, p1, p2.
-  const V c[8] = {splat(p[4]),  splat(p[5]),  splat(p[8]), splat(p[9]),
-                  splat(p[10]), splat(p[11]), splat(p[6]), splat(p[7])};
+  V c[8];
+  distortion_coeffs(camera, c);
   const V fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]), v0 = splat(p[3]), one = splat(1.0), zero = splat(0.0),
           fold_r2 = splat(camera.fold_r2()), nan = splat(kNaN);
   std::size_t i = 0;
@@ -209,14 +252,14 @@ inline std::size_t project(const Pinhole<double>& camera, const double* X, std::
   return i;
 }
 
-/// UCMD::project (eq. 6 on the unit UCM, then eq. 7-8); its unprojection is iterative and stays scalar.
+/// UCMD::project (eq. 6 on the unit UCM, then eq. 7-8).
 inline std::size_t project(const UCMD<double>& camera, const double* X, std::size_t n, double* uv, bool* valid) {
   const auto& p = camera.params();
   const double xi_value = p[4];
   const bool fold = !(xi_value <= 1.0);  // UCM::valid_given_rho's second test
-  // UCMD's kCoeffOfParam: params k1 k2 k3 k4 k5 into k1, k2, k3 and the tangential p1, p2; k4..k6 of eq. 5 are 0.
   const V zero = splat(0.0), one = splat(1.0);
-  const V c[8] = {splat(p[5]), splat(p[6]), splat(p[7]), zero, zero, zero, splat(p[8]), splat(p[9])};
+  V c[8];
+  distortion_coeffs(camera, c);
   const V xi = splat(xi_value), fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]), v0 = splat(p[3]),
           inf = splat(kInfinity), nan = splat(kNaN), fold_r2 = splat(camera.fold_r2());
   std::size_t i = 0;
@@ -460,6 +503,12 @@ void unproject_lanes_scalar(const Camera& camera, M lanes, const double* uv, dou
   }
 }
 
+/// detail::normalized_tolerance<double>(f, scale) lane by lane, given tol_f = kUnprojectTolerancePx / f.
+inline V normalized_tolerance(V tol_f, V scale) {
+  const V tol_s = splat(8 * std::numeric_limits<double>::epsilon()) * (splat(1.0) + scale);
+  return select(tol_f < tol_s, tol_s, tol_f);  // std::max(tol_f, tol_s)
+}
+
 /// KannalaBrandt4's theta_d_of and d_theta_d_of (Estrin's form, in its order) of theta, k = k1..k4.
 inline void kb4_theta_d(const V (&k)[4], V theta, V& f, V& df) {
   const V one = splat(1.0), t2 = theta * theta, t4 = t2 * t2;
@@ -539,8 +588,7 @@ inline std::size_t unproject(const KannalaBrandt4<double>& camera, const double*
           small2 = splat(detail::kSmallAngle * detail::kSmallAngle), td_max = splat(theta_d_max),
           td_max2 = splat(theta_d_max * theta_d_max), e0 = splat(e[0]), e1 = splat(e[1]), e2 = splat(e[2]),
           e3 = splat(e[3]), t_max = splat(camera.theta_max()), half = splat(0.5),
-          tol_f = splat(detail::kUnprojectTolerancePx / std::max(p[0], p[1])),
-          tol_k = splat(8 * std::numeric_limits<double>::epsilon());
+          tol_f = splat(detail::kUnprojectTolerancePx / std::max(p[0], p[1]));
   std::size_t i = 0;
   for (; i + kLanes <= n; i += kLanes) {
     V u, v;
@@ -550,8 +598,7 @@ inline std::size_t unproject(const KannalaBrandt4<double>& camera, const double*
     const M near = td2 < small2;
     // Away from the axis: theta from solve_theta, s = sin(theta) / theta_d.
     const V theta_d = sqrt(td2), inv_theta_d = one / theta_d;
-    const V tol_s = tol_k * (one + theta_d);  // detail::normalized_tolerance, as std::max(tol_f, tol_s)
-    const V tol = select(tol_f < tol_s, tol_s, tol_f);
+    const V tol = normalized_tolerance(tol_f, theta_d);
     const V td4 = td2 * td2;
     V theta = theta_d * ((one + e0 * td2) + td4 * ((e1 + e2 * td2) + td4 * e3));
     M ok = kb4_solve(k, theta_d, t_max, half * tol, (theta_d < td_max) & !near, theta);
@@ -577,6 +624,94 @@ inline std::size_t unproject(const KannalaBrandt4<double>& camera, const double*
     s = select(ok, s, nan);
     store_rows(rays + 3 * i, s * mx, s * my, select(ok, cos_theta, nan));
     store_flags(valid + i, ok);
+  }
+  return i;
+}
+
+/// RadialTangential::undistort_pixel's tolerance and first path
+/// (newton_from_series) lane by lane, from md = K^-1 p: the same first guess,
+/// Newton steps, give-up tests and step cap, each lane stopping at its own
+/// step; bit for bit. Returns the lanes where that path converged (m in mx,
+/// my); on the others the scalar model gives up on it too and takes its
+/// robust path (or |md| overflowed), so the caller hands them to the scalar
+/// model.
+inline M undistort_from_series(const detail::RadialTangential<double>& distortion, const V (&c)[8], V tol_f, V mdx,
+                               V mdy, V& mx, V& my) {
+  const V one = splat(1.0), fold_r2 = splat(distortion.fold_r2()), e0 = splat(distortion.inverse_series()[0]),
+          e1 = splat(distortion.inverse_series()[1]);
+  const V s = mdx * mdx + mdy * mdy;
+  const V norm = sqrt(s);  // norm_of: where it is not finite, hypot (those lanes go to the scalar model)
+  const V tol = normalized_tolerance(tol_f, norm), tol2 = tol * tol;
+  const V scale = one + s * (e0 + s * e1);
+  mx = mdx * scale;
+  my = mdy * scale;
+  M active = (norm < splat(kInfinity)) & (mx * mx + my * my < fold_r2), converged = active & !active;
+  V previous_error2 = splat(kInfinity);
+  for (int it = 0; it < detail::RadialTangential<double>::kSeriesNewtonSteps && any(active); ++it) {
+    V fx, fy;
+    DistortionJacobian J;
+    distort(c, mx, my, fx, fy, &J);
+    const V ex = fx - mdx, ey = fy - mdy, error2 = ex * ex + ey * ey;
+    active = active & (error2 < previous_error2);
+    previous_error2 = error2;
+    // m - J^-1 (ex, ey) by Cramer's rule.
+    const V inv_det = one / (J.j00 * J.j11 - J.j01 * J.j01);
+    const V x = mx - (J.j11 * ex - J.j01 * ey) * inv_det;
+    const V y = my - (J.j00 * ey - J.j01 * ex) * inv_det;
+    active = active & (x * x + y * y < fold_r2);
+    mx = select(active, x, mx);
+    my = select(active, y, my);
+    const M done = active & (tol2 >= error2);
+    converged = converged | done;
+    active = active & !done;
+  }
+  return converged;
+}
+
+/// Pinhole::unproject: undistort_from_series, then the ray (m, 1) / |(m, 1)|
+/// (detail::normalized), bit for bit; the rows where the series path gives
+/// up by the scalar model.
+inline std::size_t unproject(const Pinhole<double>& camera, const double* uv, std::size_t n, double* rays,
+                             bool* valid) {
+  const auto& p = camera.params();
+  V c[8];
+  distortion_coeffs(camera, c);
+  const V fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]), v0 = splat(p[3]), one = splat(1.0), nan = splat(kNaN),
+          tol_f = splat(detail::kUnprojectTolerancePx / std::max(p[0], p[1]));
+  std::size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    V u, v, mx, my;
+    load_rows(uv + 2 * i, u, v);
+    const M ok = undistort_from_series(camera.distortion(), c, tol_f, (u - u0) / fu, (v - v0) / fv, mx, my);
+    const V norm = select(ok, sqrt(mx * mx + my * my + one), nan);  // (m, 1).squaredNorm(): 1 * 1 is exact
+    store_rows(rays + 3 * i, mx / norm, my / norm, one / norm);
+    store_flags(valid + i, ok);
+    if (any(!ok)) unproject_lanes_scalar(camera, !ok, uv + 2 * i, rays + 3 * i, valid + i);
+  }
+  return i;
+}
+
+/// UCMD::unproject: undistort_from_series, then the unit UCM's lift
+/// (ucm_lift after its K^-1, (m - 0) / 1), bit for bit; the rows where the
+/// series path gives up by the scalar model.
+inline std::size_t unproject(const UCMD<double>& camera, const double* uv, std::size_t n, double* rays, bool* valid) {
+  const auto& p = camera.params();
+  V c[8];
+  distortion_coeffs(camera, c);
+  const double xi_value = p[4];
+  const V fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]), v0 = splat(p[3]), zero = splat(0.0), one = splat(1.0),
+          nan = splat(kNaN), xi = splat(xi_value), disc_k = splat(1.0 - xi_value * xi_value),
+          tol_f = splat(detail::kUnprojectTolerancePx / std::max(p[0], p[1]));
+  std::size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    V u, v, mx, my;
+    load_rows(uv + 2 * i, u, v);
+    const M undistorted = undistort_from_series(camera.distortion(), c, tol_f, (u - u0) / fu, (v - v0) / fv, mx, my);
+    V rx, ry, rz;
+    const M ok = ucm_lift(xi, disc_k, (mx - zero) / one, (my - zero) / one, rx, ry, rz) & undistorted;
+    store_rows(rays + 3 * i, select(ok, rx, nan), select(ok, ry, nan), select(ok, rz, nan));
+    store_flags(valid + i, ok);
+    if (any(!undistorted)) unproject_lanes_scalar(camera, !undistorted, uv + 2 * i, rays + 3 * i, valid + i);
   }
   return i;
 }
