@@ -149,9 +149,9 @@ def batch_table(portable: CppRun) -> List[str]:
     lines = ["", "#### The batch API per instruction set", "",
              f"`batch_OPERATION/ISA/MODEL` in bench_models.cpp: `conica::project_batch` / `unproject_batch` over "
              f"the same {ctx.get('conica_batch_size', '?')} points on one thread, each instruction set forced "
-             "by `conica::set_batch_isa`; EUCM, UCM, Double Sphere and FOV have vector kernels both ways, UCM-D, "
-             "pinhole and KB4 for projection; the other operations (the iterative unprojections of UCM-D, pinhole "
-             "and KB4) run the scalar model's code under any ISA. The large-batch "
+             "by `conica::set_batch_isa`; every model but `eucm_spline` has vector kernels both ways (the "
+             "iterative unprojections of UCM-D, pinhole and KB4 their Newton solves lane by lane); `eucm_spline` "
+             "runs the scalar model's code under any ISA. The large-batch "
              "columns are wall time over "
              f"{int(ctx.get('conica_large_batch_size', '0')):,} points on {ctx.get('conica_threads', '?')} "
              "threads, as Python calls it, beside the memory floor of that batch (below).",
@@ -180,16 +180,20 @@ def batch_table(portable: CppRun) -> List[str]:
               "",
               "KB4's and FOV's kernels are not bit for bit the scalar model's: their angle comes from a vector atan2 "
               "(a degree-10 polynomial after range reduction; within 4.4e-16 rad, 2 ulps, of std::atan2 over 4e7 "
-              "random arguments) and FOV's unprojection takes sin and cos from vector Taylor polynomials. Measured "
+              "random arguments) and their unprojections take sin and cos from vector Taylor polynomials. Measured "
               "against the scalar model over 2e6 random points (or pixels) on each of the five test cameras of each "
               "model, AVX2 and AVX-512 alike: pixels within 1.1e-15 (max(fu, fv) + |u|) per coordinate (6.8e-13 px; "
-              "5.5e-12 px at u = 15700 px of FOV w = 0.1), FOV's unit rays within 4.4e-16; 0.3 to 11 % of KB4 and FOV "
-              "pixels and 14 to 27 % of FOV rays differ at all. The stated and tested bounds "
+              "5.5e-12 px at u = 15700 px of FOV w = 0.1), FOV's unit rays within 4.4e-16, KB4's within 2.2e-16 "
+              "(its theta is the scalar model's bit for bit; a quarter of those pixels within 1e-6 of the rim "
+              "theta_d_max); 0.3 to 11 % of KB4 and FOV pixels, 14 to 27 % of FOV rays and 21 to 27 % of KB4's "
+              "valid rays differ at all. The stated and tested bounds "
               "(`kProjectTolerance`, `kUnprojectTolerance` in conica/batch/dispatch.hpp; cpp/tests/batch_test.cpp, "
-              "tests/batch_bounds.py) are 1e-14 (max(fu, fv) + |u|) px and 4e-15. The valid flags are the scalar "
-              "model's exactly: a lane whose vector angle lies within 1e-14 rad of a validity limit (KB4's "
-              "theta_max, FOV's pi) is projected again by the scalar model, and the near-axis series are the scalar "
-              "model's, bit for bit."]
+              "tests/batch_bounds.py) are 1e-14 (max(fu, fv) + |u|) px, 4e-15 (FOV) and 2e-15 (KB4). The valid "
+              "flags are the scalar model's exactly: a lane whose vector angle lies within 1e-14 rad of a validity "
+              "limit (KB4's theta_max, FOV's pi) is projected again by the scalar model, the near-axis series are "
+              "the scalar model's, bit for bit, and KB4's unprojection decides validity by the scalar model's own "
+              "solve. UCM-D's and pinhole's unprojections are bit for bit (2e6 pixels on each of their six and "
+              "eight test cameras: no bit differs)."]
     return lines
 
 
@@ -237,7 +241,7 @@ def python_tables(rows: List[peers.Row], portable: CppRun, n_points: int) -> Lis
         f"{int(portable.context.get('conica_large_batch_size', '0')):,} points on "
         f"{portable.context.get('conica_threads', '?')} threads as Python runs it, in wall time. Where "
         "conica's Python time is far above the first, the time goes to memory, not to the model.",
-        "- conica's EUCM, UCM, Double Sphere and FOV batch calls (and UCM-D's, pinhole's and KB4's projections) "
+        "- conica's batch calls of every model but `eucm_spline` "
         "run vector kernels (`conica/batch.hpp`: AVX-512, AVX2 or NEON, the widest the CPU has; bit for bit the "
         "scalar model's results but for KB4's and FOV's, within the bounds above, cpp/tests/batch_test.cpp "
         "and tests/test_batch_kernels.py); so does \"C++ loop, large batch\". \"C++ loop\" is the scalar "
