@@ -1,6 +1,7 @@
-// conica/batch/kernels.inc — the batch kernels of the models with closed
-// forms (EUCM, UCM, Double Sphere and FOV both ways; UCM-D, pinhole and KB4
-// projection), written once over the vector type V (kLanes doubles), its mask
+// conica/batch/kernels.inc — the batch kernels of EUCM, UCM, Double Sphere,
+// FOV and KB4 both ways and of UCM-D and pinhole projection (KB4's
+// unprojection its Newton solve lane by lane), written once over the vector
+// type V (kLanes doubles), its mask
 // M and the row loads and stores of the including ISA header (avx512.hpp,
 // avx2.hpp, neon.hpp), which includes this file inside its namespace; no
 // include guard.
@@ -12,7 +13,7 @@
 // pixels, rays and valid flags are the scalar model's bit for bit, and every
 // output of an invalid row is NaN as the scalar model writes it. The
 // exceptions are std::atan2 (KB4 and FOV projection) and std::sin / std::cos
-// (FOV unprojection), replaced by vector polynomials that are not bit for bit
+// (KB4 and FOV unprojection), replaced by vector polynomials that are not bit for bit
 // (atan2_upper and sin_cos_upper below): there the pixels and rays lie within
 // kProjectTolerance and kUnprojectTolerance (dispatch.hpp) of the scalar
 // model's, and the valid flags are still the scalar model's.
@@ -98,23 +99,33 @@ inline std::size_t project(const UCM<double>& camera, const double* X, std::size
   return i;
 }
 
+/// UCM::unproject's lift of m (on its normalised plane) onto the unit sphere,
+/// disc_k = 1 - xi^2: the ray r (NaN where it fails) and its valid flag.
+inline M ucm_lift(V xi, V disc_k, V mx, V my, V& rx, V& ry, V& rz) {
+  const V one = splat(1.0);
+  const V r2 = mx * mx + my * my;
+  const V disc = one + disc_k * r2;
+  const M ok = (disc >= splat(0.0)) & (r2 < splat(kInfinity));
+  const V k = select(ok, (xi + sqrt(disc)) / (one + r2), splat(kNaN));
+  rx = k * mx;
+  ry = k * my;
+  rz = k - xi;
+  return ok;
+}
+
 /// UCM::unproject (the lift onto the unit sphere).
 inline std::size_t unproject(const UCM<double>& camera, const double* uv, std::size_t n, double* rays, bool* valid) {
   const auto& p = camera.params();
   const double xi_value = p[4];
-  const V xi = splat(xi_value), disc_k = splat(1.0 - xi_value * xi_value), one = splat(1.0), zero = splat(0.0),
-          inf = splat(kInfinity), nan = splat(kNaN), fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]),
-          v0 = splat(p[3]);
+  const V xi = splat(xi_value), disc_k = splat(1.0 - xi_value * xi_value), fu = splat(p[0]), fv = splat(p[1]),
+          u0 = splat(p[2]), v0 = splat(p[3]);
   std::size_t i = 0;
   for (; i + kLanes <= n; i += kLanes) {
     V u, v;
     load_rows(uv + 2 * i, u, v);
-    const V mx = (u - u0) / fu, my = (v - v0) / fv;
-    const V r2 = mx * mx + my * my;
-    const V disc = one + disc_k * r2;
-    const M ok = (disc >= zero) & (r2 < inf);
-    const V k = select(ok, (xi + sqrt(disc)) / (one + r2), nan);
-    store_rows(rays + 3 * i, k * mx, k * my, k - xi);
+    V rx, ry, rz;
+    const M ok = ucm_lift(xi, disc_k, (u - u0) / fu, (v - v0) / fv, rx, ry, rz);
+    store_rows(rays + 3 * i, rx, ry, rz);
     store_flags(valid + i, ok);
   }
   return i;
@@ -174,24 +185,57 @@ inline std::size_t unproject(const DoubleSphere<double>& camera, const double* u
   return i;
 }
 
+/// d md / d m of the distortion: [[j00, j01], [j01, j11]] (symmetric).
+struct DistortionJacobian {
+  V j00, j01, j11;
+};
+
 /// detail::RadialTangential::distort_with (eq. 5, 7) of the points (x, y) on
-/// the normalised plane, coefficients c in its order k1..k6, p1, p2.
-inline void distort(const V (&c)[8], V x, V y, V& mdx, V& mdy) {
+/// the normalised plane, coefficients c in its order k1..k6, p1, p2, and
+/// where J is given its d_md_d_m, in its order.
+inline void distort(const V (&c)[8], V x, V y, V& mdx, V& mdy, DistortionJacobian* J = nullptr) {
   const V one = splat(1.0), two = splat(2.0), &p1 = c[6], &p2 = c[7];
   const V r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
   const V num = one + c[0] * r2 + c[1] * r4 + c[2] * r6;
   const V den = one + c[3] * r2 + c[4] * r4 + c[5] * r6;
-  const V D = num * (one / den);
+  const V inv_den = one / den;
+  const V D = num * inv_den;
   mdx = x * D + two * p1 * x * y + p2 * (r2 + two * x * x);
   mdy = y * D + p1 * (r2 + two * y * y) + two * p2 * x * y;
+  if (J) {
+    const V three = splat(3.0), six = splat(6.0);
+    const V d_num = c[0] + two * c[1] * r2 + three * c[2] * r4;
+    const V d_den = c[3] + two * c[4] * r2 + three * c[5] * r4;
+    const V dD_dr2 = (d_num - D * d_den) * inv_den;
+    J->j01 = two * x * y * dD_dr2 + two * p1 * x + two * p2 * y;
+    J->j00 = D + two * x * x * dD_dr2 + two * p1 * y + six * p2 * x;
+    J->j11 = D + two * y * y * dD_dr2 + six * p1 * y + two * p2 * x;
+  }
 }
 
-/// Pinhole::project (eq. 3-5 and its valid); its unprojection is iterative and stays scalar.
+/// Pinhole's coefficients in RadialTangential's order (its kCoeffOfParam:
+/// params k1 k2 p1 p2 k3 k4 k5 k6 into k1..k6, p1, p2).
+inline void distortion_coeffs(const Pinhole<double>& camera, V (&c)[8]) {
+  const auto& p = camera.params();
+  const V coeffs[8] = {splat(p[4]),  splat(p[5]),  splat(p[8]), splat(p[9]),
+                       splat(p[10]), splat(p[11]), splat(p[6]), splat(p[7])};
+  for (int j = 0; j < 8; ++j) c[j] = coeffs[j];
+}
+
+/// UCMD's coefficients in RadialTangential's order (its kCoeffOfParam: params
+/// k1 k2 k3 k4 k5 into k1, k2, k3 and the tangential p1, p2; k4..k6 of eq. 5 are 0).
+inline void distortion_coeffs(const UCMD<double>& camera, V (&c)[8]) {
+  const auto& p = camera.params();
+  const V zero = splat(0.0);
+  const V coeffs[8] = {splat(p[5]), splat(p[6]), splat(p[7]), zero, zero, zero, splat(p[8]), splat(p[9])};
+  for (int j = 0; j < 8; ++j) c[j] = coeffs[j];
+}
+
+/// Pinhole::project (eq. 3-5 and its valid).
 inline std::size_t project(const Pinhole<double>& camera, const double* X, std::size_t n, double* uv, bool* valid) {
   const auto& p = camera.params();
-  // Pinhole's kCoeffOfParam: params k1 k2 p1 p2 k3 k4 k5 k6 into k1..k6, p1, p2.
-  const V c[8] = {splat(p[4]),  splat(p[5]),  splat(p[8]), splat(p[9]),
-                  splat(p[10]), splat(p[11]), splat(p[6]), splat(p[7])};
+  V c[8];
+  distortion_coeffs(camera, c);
   const V fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]), v0 = splat(p[3]), one = splat(1.0), zero = splat(0.0),
           fold_r2 = splat(camera.fold_r2()), nan = splat(kNaN);
   std::size_t i = 0;
@@ -208,14 +252,14 @@ inline std::size_t project(const Pinhole<double>& camera, const double* X, std::
   return i;
 }
 
-/// UCMD::project (eq. 6 on the unit UCM, then eq. 7-8); its unprojection is iterative and stays scalar.
+/// UCMD::project (eq. 6 on the unit UCM, then eq. 7-8).
 inline std::size_t project(const UCMD<double>& camera, const double* X, std::size_t n, double* uv, bool* valid) {
   const auto& p = camera.params();
   const double xi_value = p[4];
   const bool fold = !(xi_value <= 1.0);  // UCM::valid_given_rho's second test
-  // UCMD's kCoeffOfParam: params k1 k2 k3 k4 k5 into k1, k2, k3 and the tangential p1, p2; k4..k6 of eq. 5 are 0.
   const V zero = splat(0.0), one = splat(1.0);
-  const V c[8] = {splat(p[5]), splat(p[6]), splat(p[7]), zero, zero, zero, splat(p[8]), splat(p[9])};
+  V c[8];
+  distortion_coeffs(camera, c);
   const V xi = splat(xi_value), fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]), v0 = splat(p[3]),
           inf = splat(kInfinity), nan = splat(kNaN), fold_r2 = splat(camera.fold_r2());
   std::size_t i = 0;
@@ -299,23 +343,26 @@ void project_lanes_scalar(const Camera& camera, M lanes, const double* X, double
   }
 }
 
+/// |a| lane by lane (NaN stays NaN).
+inline V abs(V a) { return select(a < splat(0.0), splat(0.0) - a, a); }
+
 /// |a - b| <= band, lane by lane (false where either is NaN).
-inline M within(V a, V b, V band) {
-  const V d = a - b;
-  return band >= select(d < splat(0.0), splat(0.0) - d, d);
-}
+inline M within(V a, V b, V band) { return band >= abs(a - b); }
+
+/// KannalaBrandt4's poly(t2) = theta_d / theta, k = k1..k4.
+inline V kb4_poly(const V (&k)[4], V t2) { return splat(1.0) + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3]))); }
 
 /// KannalaBrandt4::project: the near-axis series (bit for bit) where the
 /// scalar model takes it, atan2_upper elsewhere, the rows within kAtan2Band
-/// of theta_max by the scalar model; its unprojection (Newton) stays scalar.
+/// of theta_max by the scalar model.
 inline std::size_t project(const KannalaBrandt4<double>& camera, const double* X, std::size_t n, double* uv,
                            bool* valid) {
   const auto& p = camera.params();
   const double theta_max = camera.theta_max();
-  const V k1 = splat(p[4]), k2 = splat(p[5]), k3 = splat(p[6]), k4 = splat(p[7]), fu = splat(p[0]), fv = splat(p[1]),
-          u0 = splat(p[2]), v0 = splat(p[3]), zero = splat(0.0), one = splat(1.0), inf = splat(kInfinity),
-          nan = splat(kNaN), small2 = splat(detail::kSmallAngle * detail::kSmallAngle), t_max = splat(theta_max),
-          t_max2 = splat(theta_max * theta_max), band = splat(kAtan2Band);
+  const V k[4] = {splat(p[4]), splat(p[5]), splat(p[6]), splat(p[7])};
+  const V fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]), v0 = splat(p[3]), zero = splat(0.0), one = splat(1.0),
+          inf = splat(kInfinity), nan = splat(kNaN), small2 = splat(detail::kSmallAngle * detail::kSmallAngle),
+          t_max = splat(theta_max), t_max2 = splat(theta_max * theta_max), band = splat(kAtan2Band);
   std::size_t i = 0;
   for (; i + kLanes <= n; i += kLanes) {
     V x, y, z;
@@ -335,7 +382,7 @@ inline std::size_t project(const KannalaBrandt4<double>& camera, const double* X
       t2 = select(near, t2_near, t2);
       ok = (near & (t2_near < t_max2)) | (ok & !near);
     }
-    const V Pg = (one + t2 * (k1 + t2 * (k2 + t2 * (k3 + t2 * k4)))) * g;  // poly(t2) g
+    const V Pg = kb4_poly(k, t2) * g;
     store_rows(uv + 2 * i, select(ok, fu * (Pg * x) + u0, nan), select(ok, fv * (Pg * y) + v0, nan));
     store_flags(valid + i, ok);
     const M redo = within(theta, t_max, band) & !near;
@@ -344,20 +391,12 @@ inline std::size_t project(const KannalaBrandt4<double>& camera, const double* X
   return i;
 }
 
-/// FOV's 2 tan(w / 2) and 1 / w, as its constructor computes them (c_, inv_w_).
-inline void fov_constants(const FOV<double>& camera, double& c, double& inv_w) {
-  const double w = camera.params()[4];
-  c = 2.0 * std::tan(w / 2.0);
-  inv_w = 1.0 / w;
-}
-
 /// FOV::project: the near-axis series (bit for bit) where the scalar model
 /// takes it, atan2_upper elsewhere, the rows whose angle lies within
 /// kAtan2Band of pi (valid_off_axis's a < pi) by the scalar model.
 inline std::size_t project(const FOV<double>& camera, const double* X, std::size_t n, double* uv, bool* valid) {
   const auto& p = camera.params();
-  double c, inv_w;
-  fov_constants(camera, c, inv_w);
+  const double c = camera.c(), inv_w = camera.inv_w();
   const V c2 = splat(c * c), c_over_w = splat(c * inv_w), fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]),
           v0 = splat(p[3]), zero = splat(0.0), one = splat(1.0), inf = splat(kInfinity), nan = splat(kNaN),
           small2 = splat(detail::kSmallAngle * detail::kSmallAngle), pi = splat(kPi), band = splat(kAtan2Band);
@@ -415,8 +454,7 @@ inline void sin_cos_upper(V phi, V& sin_phi, V& cos_phi) {
 /// bit (rays within kUnprojectTolerance, dispatch.hpp).
 inline std::size_t unproject(const FOV<double>& camera, const double* uv, std::size_t n, double* rays, bool* valid) {
   const auto& p = camera.params();
-  double c, inv_w;
-  fov_constants(camera, c, inv_w);
+  const double c = camera.c();
   const double w_value = p[4];
   const V w = splat(w_value), w2 = splat(w_value * w_value), cv = splat(c), fu = splat(p[0]), fv = splat(p[1]),
           u0 = splat(p[2]), v0 = splat(p[3]), one = splat(1.0), nan = splat(kNaN), pi2 = splat(kPi * kPi),
@@ -448,6 +486,232 @@ inline std::size_t unproject(const FOV<double>& camera, const double* uv, std::s
     const V norm = select(ok, sqrt(qx * qx + qy * qy + qz * qz), nan);
     store_rows(rays + 3 * i, qx / norm, qy / norm, qz / norm);
     store_flags(valid + i, ok);
+  }
+  return i;
+}
+
+/// The rows of `lanes` (a mask of one vector's rows from uv) unprojected again by the scalar model.
+template <typename Camera>
+void unproject_lanes_scalar(const Camera& camera, M lanes, const double* uv, double* rays, bool* valid) {
+  bool redo[kLanes];
+  store_flags(redo, lanes);
+  for (std::size_t k = 0; k < kLanes; ++k) {
+    if (!redo[k]) continue;
+    Vec3<double> r;
+    valid[k] = camera.unproject(Eigen::Map<const Vec2<double>>(uv + 2 * k), r);
+    Eigen::Map<Vec3<double>>(rays + 3 * k) = r;
+  }
+}
+
+/// detail::normalized_tolerance<double>(f, scale) lane by lane, given tol_f = kUnprojectTolerancePx / f.
+inline V normalized_tolerance(V tol_f, V scale) {
+  const V tol_s = splat(8 * std::numeric_limits<double>::epsilon()) * (splat(1.0) + scale);
+  return select(tol_f < tol_s, tol_s, tol_f);  // std::max(tol_f, tol_s)
+}
+
+/// KannalaBrandt4's theta_d_of and d_theta_d_of (Estrin's form, in its order) of theta, k = k1..k4.
+inline void kb4_theta_d(const V (&k)[4], V theta, V& f, V& df) {
+  const V one = splat(1.0), t2 = theta * theta, t4 = t2 * t2;
+  f = theta * ((one + k[0] * t2) + t4 * ((k[1] + k[2] * t2) + t4 * k[3]));
+  df = (one + splat(3.0) * k[0] * t2) + t4 * ((splat(5.0) * k[1] + splat(7.0) * k[2] * t2) + t4 * (splat(9.0) * k[3]));
+}
+
+/// detail::solve_increasing for KB4's theta_d(theta) = target on (0, hi),
+/// lane by lane from the first guess x, for the lanes of `active`: the same
+/// steps, bracket, stopping rule and iteration cap, each lane stopping at its
+/// own iteration (the others' updates masked). Its log-space steps (std::exp
+/// and std::log, taken far from the root) are computed lane by lane by the
+/// same scalar expression. Returns the lanes that converged; x holds theta.
+inline M kb4_solve(const V (&k)[4], V target, V hi_value, V tol, M active, V& x) {
+  const V zero = splat(0.0), half = splat(0.5), inf = splat(kInfinity),
+          half_target = splat(detail::kSolveIncreasingPlainStepResidual) * target,
+          width_k = splat(4 * std::numeric_limits<double>::epsilon());
+  V lo = zero, hi = hi_value, previous_error = inf, f, df;
+  x = select((x > lo) & (hi > x), x, half * hi);  // lo = 0: the middle of (0, hi)
+  M converged = active & !active;                 // no lane yet
+  for (int it = 0; it < detail::kSolveIncreasingMaxIterations && any(active); ++it) {
+    kb4_theta_d(k, x, f, df);
+    const V residual = f - target, error = abs(residual);
+    const M done = active & (tol >= error);
+    converged = converged | done;
+    active = active & !done;
+    const M above = residual > zero;
+    hi = select(active & above, x, hi);
+    lo = select(active & !above, x, lo);
+    const M plain = (error < half_target) & (error < previous_error);
+    previous_error = select(active, error, previous_error);
+    V next = x - residual / df;
+    const M log_step = active & !plain;
+    if (any(log_step)) {
+      double xs[kLanes], fs[kLanes], dfs[kLanes], ts[kLanes], nexts[kLanes];
+      bool lanes[kLanes];
+      store(xs, x);
+      store(fs, f);
+      store(dfs, df);
+      store(ts, target);
+      store(nexts, next);
+      store_flags(lanes, log_step);
+      for (std::size_t j = 0; j < kLanes; ++j) {
+        if (lanes[j]) nexts[j] = xs[j] * std::exp(-std::log(fs[j] / ts[j]) * fs[j] / (xs[j] * dfs[j]));
+      }
+      next = load(nexts);
+    }
+    const V bisect = select(lo > zero, sqrt(lo * hi), half * hi);
+    x = select(active, select((next > lo) & (hi > next), next, bisect), x);
+    // The bracket collapsed: the scalar solver's last evaluation decides.
+    const M collapsed = active & (width_k * hi >= hi - lo);
+    if (any(collapsed)) {
+      kb4_theta_d(k, x, f, df);
+      converged = converged | (collapsed & (tol >= abs(f - target)));
+      active = active & !collapsed;
+    }
+  }
+  if (any(active)) {  // the iteration cap: as the bracket's collapse
+    kb4_theta_d(k, x, f, df);
+    converged = converged | (active & (tol >= abs(f - target)));
+  }
+  return converged;
+}
+
+/// KannalaBrandt4::unproject: near the axis its Newton steps on theta^2 and
+/// series, bit for bit; elsewhere its solve of theta_d(theta) = |m| by
+/// kb4_solve, the same iterations on every lane, so that theta and the valid
+/// flags are the scalar model's bit for bit, and the ray from sin_cos_upper
+/// (within kUnprojectTolerance, dispatch.hpp).
+inline std::size_t unproject(const KannalaBrandt4<double>& camera, const double* uv, std::size_t n, double* rays,
+                             bool* valid) {
+  const auto& p = camera.params();
+  const std::array<double, 4>& e = camera.inverse_series();
+  const double theta_d_max = camera.theta_d_max();
+  const V k[4] = {splat(p[4]), splat(p[5]), splat(p[6]), splat(p[7])};
+  const V fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]), v0 = splat(p[3]), one = splat(1.0), nan = splat(kNaN),
+          small2 = splat(detail::kSmallAngle * detail::kSmallAngle), td_max = splat(theta_d_max),
+          td_max2 = splat(theta_d_max * theta_d_max), e0 = splat(e[0]), e1 = splat(e[1]), e2 = splat(e[2]),
+          e3 = splat(e[3]), t_max = splat(camera.theta_max()), half = splat(0.5),
+          tol_f = splat(detail::kUnprojectTolerancePx / std::max(p[0], p[1]));
+  std::size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    V u, v;
+    load_rows(uv + 2 * i, u, v);
+    const V mx = (u - u0) / fu, my = (v - v0) / fv;
+    const V td2 = mx * mx + my * my;
+    const M near = td2 < small2;
+    // Away from the axis: theta from solve_theta, s = sin(theta) / theta_d.
+    const V theta_d = sqrt(td2), inv_theta_d = one / theta_d;
+    const V tol = normalized_tolerance(tol_f, theta_d);
+    const V td4 = td2 * td2;
+    V theta = theta_d * ((one + e0 * td2) + td4 * ((e1 + e2 * td2) + td4 * e3));
+    M ok = kb4_solve(k, theta_d, t_max, half * tol, (theta_d < td_max) & !near, theta);
+    V sin_theta, cos_theta;
+    sin_cos_upper(theta, sin_theta, cos_theta);
+    V s = sin_theta * inv_theta_d;
+    if (any(near)) {
+      // Newton on t2 P(t2)^2 = td2 from t2 = td2, then detail::sinc_cos's series and s = sinc / P.
+      V t2 = td2;
+      for (int it = 0; it < KannalaBrandt4<double>::kNearAxisNewtonSteps; ++it) {
+        const V P = kb4_poly(k, t2);
+        const V Q = splat(2.0) * k[0] +
+                    t2 * (splat(4.0) * k[1] + t2 * (splat(6.0) * k[2] + t2 * splat(8.0) * k[3]));  // P' / theta
+        t2 = t2 - (t2 * P * P - td2) / (P * P + t2 * P * Q);
+      }
+      const V sinc = one + t2 * (splat(-1.0 / 6) + t2 * (splat(1.0 / 120) + t2 * splat(-1.0 / 5040)));
+      const V cos_near =
+          one + t2 * (splat(-0.5) + t2 * (splat(1.0 / 24) + t2 * (splat(-1.0 / 720) + t2 * splat(1.0 / 40320))));
+      s = select(near, sinc / kb4_poly(k, t2), s);
+      cos_theta = select(near, cos_near, cos_theta);
+      ok = (near & (td2 < td_max2)) | (ok & !near);
+    }
+    s = select(ok, s, nan);
+    store_rows(rays + 3 * i, s * mx, s * my, select(ok, cos_theta, nan));
+    store_flags(valid + i, ok);
+  }
+  return i;
+}
+
+/// RadialTangential::undistort_pixel's tolerance and first path
+/// (newton_from_series) lane by lane, from md = K^-1 p: the same first guess,
+/// Newton steps, give-up tests and step cap, each lane stopping at its own
+/// step; bit for bit. Returns the lanes where that path converged (m in mx,
+/// my); on the others the scalar model gives up on it too and takes its
+/// robust path (or |md| overflowed), so the caller hands them to the scalar
+/// model.
+inline M undistort_from_series(const detail::RadialTangential<double>& distortion, const V (&c)[8], V tol_f, V mdx,
+                               V mdy, V& mx, V& my) {
+  const V one = splat(1.0), fold_r2 = splat(distortion.fold_r2()), e0 = splat(distortion.inverse_series()[0]),
+          e1 = splat(distortion.inverse_series()[1]);
+  const V s = mdx * mdx + mdy * mdy;
+  const V norm = sqrt(s);  // norm_of: where it is not finite, hypot (those lanes go to the scalar model)
+  const V tol = normalized_tolerance(tol_f, norm), tol2 = tol * tol;
+  const V scale = one + s * (e0 + s * e1);
+  mx = mdx * scale;
+  my = mdy * scale;
+  M active = (norm < splat(kInfinity)) & (mx * mx + my * my < fold_r2), converged = active & !active;
+  V previous_error2 = splat(kInfinity);
+  for (int it = 0; it < detail::RadialTangential<double>::kSeriesNewtonSteps && any(active); ++it) {
+    V fx, fy;
+    DistortionJacobian J;
+    distort(c, mx, my, fx, fy, &J);
+    const V ex = fx - mdx, ey = fy - mdy, error2 = ex * ex + ey * ey;
+    active = active & (error2 < previous_error2);
+    previous_error2 = error2;
+    // m - J^-1 (ex, ey) by Cramer's rule.
+    const V inv_det = one / (J.j00 * J.j11 - J.j01 * J.j01);
+    const V x = mx - (J.j11 * ex - J.j01 * ey) * inv_det;
+    const V y = my - (J.j00 * ey - J.j01 * ex) * inv_det;
+    active = active & (x * x + y * y < fold_r2);
+    mx = select(active, x, mx);
+    my = select(active, y, my);
+    const M done = active & (tol2 >= error2);
+    converged = converged | done;
+    active = active & !done;
+  }
+  return converged;
+}
+
+/// Pinhole::unproject: undistort_from_series, then the ray (m, 1) / |(m, 1)|
+/// (detail::normalized), bit for bit; the rows where the series path gives
+/// up by the scalar model.
+inline std::size_t unproject(const Pinhole<double>& camera, const double* uv, std::size_t n, double* rays,
+                             bool* valid) {
+  const auto& p = camera.params();
+  V c[8];
+  distortion_coeffs(camera, c);
+  const V fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]), v0 = splat(p[3]), one = splat(1.0), nan = splat(kNaN),
+          tol_f = splat(detail::kUnprojectTolerancePx / std::max(p[0], p[1]));
+  std::size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    V u, v, mx, my;
+    load_rows(uv + 2 * i, u, v);
+    const M ok = undistort_from_series(camera.distortion(), c, tol_f, (u - u0) / fu, (v - v0) / fv, mx, my);
+    const V norm = select(ok, sqrt(mx * mx + my * my + one), nan);  // (m, 1).squaredNorm(): 1 * 1 is exact
+    store_rows(rays + 3 * i, mx / norm, my / norm, one / norm);
+    store_flags(valid + i, ok);
+    if (any(!ok)) unproject_lanes_scalar(camera, !ok, uv + 2 * i, rays + 3 * i, valid + i);
+  }
+  return i;
+}
+
+/// UCMD::unproject: undistort_from_series, then the unit UCM's lift
+/// (ucm_lift after its K^-1, (m - 0) / 1), bit for bit; the rows where the
+/// series path gives up by the scalar model.
+inline std::size_t unproject(const UCMD<double>& camera, const double* uv, std::size_t n, double* rays, bool* valid) {
+  const auto& p = camera.params();
+  V c[8];
+  distortion_coeffs(camera, c);
+  const double xi_value = p[4];
+  const V fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]), v0 = splat(p[3]), zero = splat(0.0), one = splat(1.0),
+          nan = splat(kNaN), xi = splat(xi_value), disc_k = splat(1.0 - xi_value * xi_value),
+          tol_f = splat(detail::kUnprojectTolerancePx / std::max(p[0], p[1]));
+  std::size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    V u, v, mx, my;
+    load_rows(uv + 2 * i, u, v);
+    const M undistorted = undistort_from_series(camera.distortion(), c, tol_f, (u - u0) / fu, (v - v0) / fv, mx, my);
+    V rx, ry, rz;
+    const M ok = ucm_lift(xi, disc_k, (mx - zero) / one, (my - zero) / one, rx, ry, rz) & undistorted;
+    store_rows(rays + 3 * i, select(ok, rx, nan), select(ok, ry, nan), select(ok, rz, nan));
+    store_flags(valid + i, ok);
+    if (any(!undistorted)) unproject_lanes_scalar(camera, !undistorted, uv + 2 * i, rays + 3 * i, valid + i);
   }
   return i;
 }
