@@ -9,7 +9,8 @@ on the corners conica found (``real_data_tables.load``):
   subprocess: benchmarks/mrcal_worker.py) solves LENSMODEL_OPENCV8 and a
   splined stereographic model, each with its board warp (calobject_warp);
 - conica solves every parametric model (UCM, EUCM, UCM-D, DS, KB4, and the
-  pinhole where the lens is normal) with its bow on (the default);
+  pinhole where the lens is normal) and its flexible model (eucm_spline,
+  EUCM with a B-spline field) with its bow on (the default);
 - both tools calibrate the two contiguous halves of the frames (first
   ``n // 2`` frames, then the rest) and their projection difference at
   infinity after the best rotation is taken by each tool's own function
@@ -38,13 +39,13 @@ from pathlib import Path
 from typing import Dict, List, Optional
 
 import numpy as np
-from cross_validation_real import COVERED_PX
 from real_data_tables import KEPT_MARKER, SETS, TABLE_II_MODELS, load
 
 import conica
 from conica.atomic import write_text_atomic
 from conica.calib.calibrate import calibrate, calibrate_observations, load_observations
 from conica.calib.observations import Observations
+from conica.covered import COVERED_PX
 from conica.diff_files import diff_files
 from conica.errors import ConicaError
 from conica.synth import render_dataset
@@ -55,6 +56,8 @@ REPO = Path(__file__).resolve().parent.parent
 WORKER = Path(__file__).resolve().parent / "mrcal_worker.py"
 MRCAL_PYTHON = "/usr/bin/python3"
 MRCAL_MODELS = ("opencv8", "splined")
+#: conica's flexible model (EUCM with a B-spline field), beside mrcal's splined one.
+FLEXIBLE_MODEL = "eucm_spline"
 DIFF_COLUMNS = 64
 SECTION = "## mrcal side by side: the board's bow"
 NEXT_SECTION = "## Model conversion"
@@ -140,7 +143,7 @@ def conica_halves(obs: Observations, model: str, tmp: Path) -> Dict[str, float]:
     folders = []
     for name, idx in zip(("first", "second"), halves(len(obs.frames))):
         folder = tmp / model / name
-        calibrate(obs.subset(idx), model=model, out=folder, quiet=True, log=lambda m: None)
+        calibrate(obs.subset(idx), model=model, out=folder, quiet=True, cross_validate=None, log=lambda m: None)
         folders.append(folder / "camera.yaml")
     d, _ = diff_files(*folders, columns=DIFF_COLUMNS)
     return spread(d.diff_px, covered(d.u, d.v, obs), d.combined_uncertainty_px)
@@ -296,7 +299,7 @@ def main(argv=None) -> int:
     results = []
     for s in SETS:
         start = time.perf_counter()
-        models = TABLE_II_MODELS + (("pinhole",) if s.normal_lens else ())
+        models = TABLE_II_MODELS + (("pinhole",) if s.normal_lens else ()) + (FLEXIBLE_MODEL,)
         results.append((s.name, measure(load(args.data, s), models)))
         print("\n".join([s.name] + rows_table(results[-1][1])), f"\n{time.perf_counter() - start:.1f} s",
               file=sys.stderr, flush=True)
