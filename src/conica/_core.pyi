@@ -360,6 +360,48 @@ class SplinedEUCM:
 
     def unproject_jacobians_into(self, uv: Annotated[NDArray[numpy.float64], dict(shape=(None, 2), order='C', device='cpu', writable=False)], rays: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu')], valid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu')], d_ray_d_uv: Annotated[NDArray[numpy.float64], dict(shape=(None, 3, 2), order='C', device='cpu')]) -> None: ...
 
+class EUCMT:
+    def __init__(self, params: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> None: ...
+
+    name: str = 'eucmt'
+
+    id: int = 9
+
+    param_names: tuple = ...
+
+    lower_bounds: tuple = ...
+
+    upper_bounds: tuple = ...
+
+    neutral_shape: tuple = (0.5, 1.0, 0.0, 0.0)
+
+    default_fixed: tuple = ()
+
+    held_if_unobservable: tuple = ('t1', 't2')
+
+    max_fit_angle: float = 3.141592653589793
+
+    @staticmethod
+    def check_params(params: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> str:
+        """
+        The first problem with params, or '' where they are in the model's domain.
+        """
+
+    @staticmethod
+    def seed_from_eucm(eucm_params: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> list[float]:
+        """The start of a fit of this model to the EUCM camera with eucm_params."""
+
+    @property
+    def params(self) -> list[float]: ...
+
+    def project_into(self, X: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], uv: Annotated[NDArray[numpy.float64], dict(shape=(None, 2), order='C', device='cpu')], valid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu')]) -> None: ...
+
+    def project_jacobians_into(self, X: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], uv: Annotated[NDArray[numpy.float64], dict(shape=(None, 2), order='C', device='cpu')], valid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu')], d_uv_d_X: Annotated[NDArray[numpy.float64], dict(shape=(None, 2, 3), order='C', device='cpu')], d_uv_d_params: Annotated[NDArray[numpy.float64], dict(shape=(None, 2, None), order='C', device='cpu')]) -> None: ...
+
+    def unproject_into(self, uv: Annotated[NDArray[numpy.float64], dict(shape=(None, 2), order='C', device='cpu', writable=False)], rays: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu')], valid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu')]) -> None: ...
+
+    def unproject_jacobians_into(self, uv: Annotated[NDArray[numpy.float64], dict(shape=(None, 2), order='C', device='cpu', writable=False)], rays: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu')], valid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu')], d_ray_d_uv: Annotated[NDArray[numpy.float64], dict(shape=(None, 3, 2), order='C', device='cpu')]) -> None: ...
+
 models: list = ...
 
 def set_batch_isa(isa: str) -> None:
@@ -436,6 +478,9 @@ def rectify_maps(camera: FOV, source_width: int, source_height: int, view: str, 
 
 @overload
 def rectify_maps(camera: SplinedEUCM, source_width: int, source_height: int, view: str, fx: float, fy: float, cx: float, cy: float, width: int, height: int, R_source_from_virtual: Annotated[NDArray[numpy.float64], dict(shape=(3, 3), order='C', device='cpu', writable=False)], map_x: Annotated[NDArray[numpy.float32], dict(shape=(None, None), order='C', device='cpu')], map_y: Annotated[NDArray[numpy.float32], dict(shape=(None, None), order='C', device='cpu')], mask: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu')], num_threads: int) -> None: ...
+
+@overload
+def rectify_maps(camera: EUCMT, source_width: int, source_height: int, view: str, fx: float, fy: float, cx: float, cy: float, width: int, height: int, R_source_from_virtual: Annotated[NDArray[numpy.float64], dict(shape=(3, 3), order='C', device='cpu', writable=False)], map_x: Annotated[NDArray[numpy.float32], dict(shape=(None, None), order='C', device='cpu')], map_y: Annotated[NDArray[numpy.float32], dict(shape=(None, None), order='C', device='cpu')], mask: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu')], num_threads: int) -> None: ...
 
 def rotation_source_from_virtual(yaw: float, pitch: float, roll: float, R: Annotated[NDArray[numpy.float64], dict(shape=(3, 3), order='C', device='cpu')]) -> None: ...
 

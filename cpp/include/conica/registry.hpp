@@ -33,6 +33,7 @@
 #include "conica/models/double_sphere.hpp"
 #include "conica/models/eucm.hpp"
 #include "conica/models/eucm_spline.hpp"
+#include "conica/models/eucmt.hpp"
 #include "conica/models/fov.hpp"
 #include "conica/models/kannala_brandt.hpp"
 #include "conica/models/pinhole.hpp"
@@ -72,7 +73,8 @@ using Models = ModelList<      //
     Entry<KannalaBrandt4, 5>,  //
     Entry<Pinhole, 6>,         //
     Entry<FOV, 7>,             //
-    Entry<SplinedEUCM, 8>>;
+    Entry<SplinedEUCM, 8>,     //
+    Entry<EUCMT, 9>>;
 
 /// Whether a model declares a prior on its parameters (kNumPriorResiduals
 /// and prior_residuals, the registry's recipe).

@@ -9,7 +9,7 @@ so that no model can look better by discarding its own misfits:
   (:func:`conica.calib.seeds.common_fits`), and its ``rms_px`` and
   ``sigma_px`` are over them. A model that contains another of the
   comparison (:data:`conica.calib.seeds.CONTAINS`: EUCM contains UCM, UCM-D
-  contains UCM) also starts from that model's solution and keeps the better
+  contains UCM, EUCMT contains EUCM) also starts from that model's solution and keeps the better
   fit, so it never reports a worse fit than the model it contains;
 - **cross-validation** (k folds) gives ``cv_rms_px``, so that a model with
   more parameters cannot win by fitting the noise: the common frames are

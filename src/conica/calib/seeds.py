@@ -39,10 +39,12 @@ Fixed = Union[None, Sequence[str], Mapping[str, Sequence[str]]]
 #: Models that hold another as a special case, with the larger model's
 #: parameters for the smaller's: EUCM is UCM at beta = 1 (paper section III,
 #: ``conica._core.eucm_from_ucm``), UCM-D is UCM with no distortion (eq. 7 with
-#: k1..k5 = 0). A fact about the models, kept here until the registry has it.
+#: k1..k5 = 0), EUCMT is EUCM with no tilt (t1 = t2 = 0). A fact about the
+#: models, kept here until the registry has it.
 CONTAINS: Dict[str, Dict[str, Callable[[np.ndarray], np.ndarray]]] = {
     "eucm": {"ucm": lambda p: np.asarray(_core.eucm_from_ucm(np.ascontiguousarray(p, dtype=np.float64)))},
     "ucmd": {"ucm": lambda p: np.concatenate([p, np.zeros(5)])},
+    "eucmt": {"eucm": lambda p: np.concatenate([p, np.zeros(2)])},
 }
 #: Ceres iterations of a model's least-squares fit on the common corners from
 #: its start: UCM-D took 53-84 on the real image sets, the others at most 11

@@ -39,6 +39,8 @@ _NEAREST = {
     "pinhole": ("kb4", "eucm", "ds", "ucmd", "ucm", "fov"),
     # No other tool's file holds conica's splined model; its closed form is EUCM.
     "eucm_spline": ("eucm", "ds", "kb4", "ucm", "ucmd", "fov", "pinhole"),
+    # No other tool's file holds ccrs's tilted EUCM (ccrs writes its own); EUCM is it without the tilt.
+    "eucmt": ("eucm", "ucmd", "ds", "kb4", "ucm", "fov", "pinhole"),
 }
 
 
