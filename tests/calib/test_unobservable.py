@@ -41,9 +41,16 @@ def ucmd(xi: float) -> conica.UCMD:
     return conica.UCMD(fu=1000, fv=1000, u0=512, v0=384, xi=xi, k1=0, k2=0, k3=0, k4=0, k5=0, size=(1024, 768))
 
 
-def test_ucmd_declares_xi_and_the_others_nothing():
+def test_ucmd_declares_xi_eucmt_its_tilt_and_the_others_nothing():
     assert conica.UCMD.held_if_unobservable == ("xi",)
-    assert all(not cls.held_if_unobservable for name, cls in conica.MODELS.items() if name != "ucmd")
+    assert conica.EUCMT.held_if_unobservable == ("t1", "t2")
+    assert all(not cls.held_if_unobservable for name, cls in conica.MODELS.items() if name not in ("ucmd", "eucmt"))
+
+
+def test_a_tilt_the_views_do_not_tell_from_zero_is_held():
+    eucmt = conica.EUCMT(fu=500, fv=500, u0=512, v0=384, alpha=0.6, beta=1.0, t1=4e-3, t2=-2e-4, size=(1024, 768))
+    cov = np.diag([1.0, 1, 1, 1, 1, 1, 2.6e-4 ** 2, 2.3e-4 ** 2])  # sd(t1) 2.6e-4 < 4e-3; sd(t2) 2.3e-4 > 2e-4
+    assert list(undetermined(fit_of(eucmt, covariance=cov), ())) == ["t2"]
 
 
 def test_each_symptom_of_an_undetermined_xi_is_named():

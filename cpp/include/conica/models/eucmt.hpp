@@ -58,10 +58,11 @@ class EUCMT {
   static constexpr std::array<double, kNumParams - 4> kNeutralShape = {0.5, 1.0, 0.0, 0.0};
   /// Parameters a calibration holds fixed unless told otherwise: none.
   static constexpr std::array<const char*, 0> kDefaultFixed = {};
-  /// Parameters held at their start (zero: EUCM) when the solve does not
-  /// converge: t1 and t2, which over a narrow or centred field trade off with
-  /// the principal point (to first order both move the image of the axis'
-  /// neighbourhood).
+  /// Parameters held at their start (zero: EUCM) when the views do not
+  /// determine them (the solve does not converge, or a term's standard
+  /// deviation exceeds its value; conica.calib.seeds.undetermined): t1 and t2,
+  /// which over a narrow or centred field trade off with the principal point
+  /// (to first order both move the image of the axis' neighbourhood).
   static constexpr std::array<const char*, 2> kHeldIfUnobservable = {"t1", "t2"};
   /// The largest ray angle from the axis a fit to another camera uses: no cap.
   static constexpr double kMaxFitAngle = kPi;
