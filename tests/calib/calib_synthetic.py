@@ -13,7 +13,9 @@ from __future__ import annotations
 import numpy as np
 
 from conica import MODELS, Checkerboard
+from conica.accuracy import projection_errors
 from conica.calib.observations import Frame, Observations
+from conica.covered import covered_mask, inlier_corners
 from conica.transforms import quaternion_from_rotation, transform
 
 
@@ -106,3 +108,14 @@ def lens_observations(name: str, seed: int, noise_px: float, board: Checkerboard
     cam, max_view, distance = LENSES[name]
     obs, poses = make_observations(cam, board, np.linspace(0.0, max_view, views), seed, noise_px, distance)
     return cam, obs, poses
+
+
+def covered_error(truth, result) -> float:
+    """Median projection error of ``result``'s camera against the true camera
+    over the covered region (conica.covered), after the best rotation
+    (conica.accuracy.projection_errors)."""
+    errors, uv = projection_errors(truth, result.camera, n=8000)
+    grid_u, grid_v = np.unique(uv[:, 0]), np.unique(uv[:, 1])
+    covered = covered_mask(grid_u, grid_v, [inlier_corners(result)])
+    index_u, index_v = np.searchsorted(grid_u, uv[:, 0]), np.searchsorted(grid_v, uv[:, 1])
+    return float(np.median(errors[covered[index_v, index_u]]))

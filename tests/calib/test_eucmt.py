@@ -7,12 +7,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from calib_synthetic import make_observations
+from calib_synthetic import covered_error, make_observations
 
 from conica import MODELS, Checkerboard
-from conica.accuracy import projection_errors
 from conica.calib.calibrate import calibrate_observations
-from conica.covered import covered_mask, inlier_corners
 
 BOARD = Checkerboard(9, 6, 0.03)
 #: A wide EUCM (about 190 deg across) behind a sensor tilted by t1, t2 of
@@ -21,15 +19,6 @@ BOARD = Checkerboard(9, 6, 0.03)
 TILTED = MODELS["eucmt"].from_params([420.0, 421.0, 640.0, 480.0, 0.62, 1.1, 0.005, -0.005], size=(1280, 960))
 #: Corner noise per axis: a good detector's (docs/results.md: 0.05-0.09 px mean error on renders).
 NOISE_PX = 0.1
-
-
-def _covered_error(truth, result) -> float:
-    """Median projection error against the truth over the covered region (conica.covered)."""
-    errors, uv = projection_errors(truth, result.camera, n=8000)
-    grid_u, grid_v = np.unique(uv[:, 0]), np.unique(uv[:, 1])
-    covered = covered_mask(grid_u, grid_v, [inlier_corners(result)])
-    index_u, index_v = np.searchsorted(grid_u, uv[:, 0]), np.searchsorted(grid_v, uv[:, 1])
-    return float(np.median(errors[covered[index_v, index_u]]))
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +38,7 @@ def test_the_tilt_terms_are_recovered_within_their_uncertainty(tilted_fits):
 
 
 def test_eucm_cannot_express_the_tilt(tilted_fits):
-    error = {m: _covered_error(TILTED, f) for m, f in tilted_fits.items()}
+    error = {m: covered_error(TILTED, f) for m, f in tilted_fits.items()}
     # Measured (seed 23, 26 views kept): EUCMT 0.19 px from the truth (mostly a focal length 0.25 px
     # short, which trades with the solved bow), EUCM 2.10 px.
     assert error["eucmt"] < 0.3, error

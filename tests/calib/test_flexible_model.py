@@ -7,13 +7,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from calib_synthetic import make_observations
+from calib_synthetic import covered_error, make_observations
 
 from conica import MODELS, Checkerboard
-from conica.accuracy import projection_errors
 from conica.calib.calibrate import calibrate_observations
 from conica.calib.initial import max_observed_angle
-from conica.covered import covered_mask, inlier_corners
 
 SPLINE = MODELS["eucm_spline"]
 GRID = 12  # control values per axis (the header's kGrid; docs/conventions.md's parameter table says 0..11)
@@ -78,15 +76,6 @@ def test_a_quadratic_field_costs_curvature():
     assert np.count_nonzero(np.abs(W[curvature] @ params) > 0) == (GRID - 2) * GRID
 
 
-def _covered_error(truth, result) -> float:
-    """Median projection error against the truth over the covered region (conica.covered)."""
-    errors, uv = projection_errors(truth, result.camera, n=8000)
-    grid_u, grid_v = np.unique(uv[:, 0]), np.unique(uv[:, 1])
-    covered = covered_mask(grid_u, grid_v, [inlier_corners(result)])
-    index_u, index_v = np.searchsorted(grid_u, uv[:, 0]), np.searchsorted(grid_v, uv[:, 1])
-    return float(np.median(errors[covered[index_v, index_u]]))
-
-
 @pytest.fixture(scope="module")
 def decentred_fits():
     obs, _ = make_observations(DECENTRED, BOARD, np.linspace(0, 70, 40), seed=11, noise_px=NOISE_PX, distance=0.3)
@@ -97,7 +86,7 @@ def decentred_fits():
 def test_on_a_lens_eucm_cannot_express_the_splined_model_is_5x_closer_to_the_truth(decentred_fits):
     # Issue 15: "the flexible model's error against the truth at least 5x below EUCM's".
     _, fits = decentred_fits
-    error = {m: _covered_error(DECENTRED, f) for m, f in fits.items()}
+    error = {m: covered_error(DECENTRED, f) for m, f in fits.items()}
     assert error["eucm"] > 0.5, error  # the lens is out of EUCM's reach
     assert error["eucm_spline"] * 5 <= error["eucm"], error
 
