@@ -72,6 +72,15 @@ def test_fisheye_corners_px_follow_eq_11(small_fisheye, board, tmp_path):
     assert truth.image_circle_deg == pytest.approx(185.0)
 
 
+def test_a_camera_file_may_be_given_as_a_path(small_fisheye, tmp_path):
+    # The docstring's "a YAML camera file" as the pathlib.Path a Python caller holds;
+    # a Path was once taken for a Lens (AttributeError: no attribute 'camera').
+    lens_file = tmp_path / "lens.yaml"
+    conica.save(small_fisheye.camera, lens_file)
+    truth = render_dataset(lens_file, tmp_path / "fe", frames=1, seed=1, supersample=1)
+    np.testing.assert_array_equal(truth.camera.params, small_fisheye.camera.params)
+
+
 def test_truth_round_trips(pinhole_dataset):
     out, truth = pinhole_dataset
     again = load_truth(out / "truth.json")

@@ -37,7 +37,7 @@ CODED_MIN_PROXY_SQUARE_PX = 20.0
 MULTIBOARD_MAX_TILT_DEG = 30.0
 
 
-def render_dataset(lens: Union[Lens, str], out, frames: int = 30, board=None,
+def render_dataset(lens: Union[Lens, str, Path], out, frames: int = 30, board=None,
                    seed: int = 0, force: bool = False, supersample: int = 3,
                    appearance: Optional[Appearance] = None, progress: Optional[Progress] = None,
                    may_replace: Optional[Callable[[Path], bool]] = None, partial: bool = False,
@@ -47,7 +47,7 @@ def render_dataset(lens: Union[Lens, str], out, frames: int = 30, board=None,
     Writes ``out/img_000.png``, ... and ``out/truth.json`` (see
     :mod:`conica.synth.truth` and docs/synthetic.md) and returns the
     :class:`~conica.synth.truth.Truth`. ``lens`` is a :class:`Lens`, a preset
-    name (:data:`conica.synth.presets.PRESETS`) or a YAML camera file. Poses
+    name (:data:`conica.synth.presets.PRESETS`) or a YAML camera file's path. Poses
     come from :func:`conica.synth.sample_poses`; everything random is drawn
     from one generator seeded with ``seed``, so a seed gives the same
     dataset. A non-empty ``out`` is refused unless ``force`` (or
@@ -65,7 +65,7 @@ def render_dataset(lens: Union[Lens, str], out, frames: int = 30, board=None,
     """
     if frames < 1:
         raise ValueError(f"frames must be >= 1, got {frames}")
-    lens = resolve_lens(lens) if isinstance(lens, str) else lens
+    lens = resolve_lens(str(lens)) if isinstance(lens, (str, Path)) else lens
     board = board or DEFAULT_BOARD
     if bow is not None and not can_bow(board.points):
         raise ValueError(f"{board.name} cannot bow: only a planar board can")
