@@ -18,8 +18,10 @@ from typing import Sequence
 import numpy as np
 
 from .calib.result import CalibrationResult
+from .diff import diff_grid, diff_statistics, projection_diff
+from .models import CameraModel
 
-__all__ = ["COVERED_PX", "covered_mask", "inlier_corners"]
+__all__ = ["COVERED_PX", "covered_mask", "inlier_corners", "difference_from_truth"]
 
 #: A grid pixel within this many pixels of a used corner is covered.
 COVERED_PX = 40.0
@@ -53,3 +55,16 @@ def covered_mask(u: np.ndarray, v: np.ndarray, corner_sets: Sequence[np.ndarray]
     for corners in corner_sets:
         mask &= _near(grid, np.asarray(corners, dtype=np.float64).reshape(-1, 2), radius)
     return mask.reshape(uu.shape)
+
+
+def difference_from_truth(truth: CameraModel, result: CalibrationResult, columns: int = 128) -> dict:
+    """How far ``result``'s camera is from the ``truth`` (a synthetic
+    dataset's true camera) where its corners constrained it: the
+    :func:`conica.diff.diff_statistics` (``median_px``, ``p95_px``, ...) of
+    their projection difference at infinity over the covered region, after
+    the best rotation fitted on that region: the cross-validation's measure,
+    with the truth as one side. A rotation fitted over the whole image would
+    also answer to where no corner constrained the camera."""
+    u, v = diff_grid(truth.size, columns)
+    covered = covered_mask(u, v, [inlier_corners(result)])
+    return diff_statistics(projection_diff(truth, result.camera, columns=columns, fit_on=covered), covered)

@@ -13,9 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from conica import MODELS, Checkerboard
-from conica.accuracy import projection_errors
 from conica.calib.observations import Frame, Observations
-from conica.covered import covered_mask, inlier_corners
+from conica.covered import difference_from_truth
 from conica.transforms import quaternion_from_rotation, transform
 
 
@@ -111,11 +110,6 @@ def lens_observations(name: str, seed: int, noise_px: float, board: Checkerboard
 
 
 def covered_error(truth, result) -> float:
-    """Median projection error of ``result``'s camera against the true camera
-    over the covered region (conica.covered), after the best rotation
-    (conica.accuracy.projection_errors)."""
-    errors, uv = projection_errors(truth, result.camera, n=8000)
-    grid_u, grid_v = np.unique(uv[:, 0]), np.unique(uv[:, 1])
-    covered = covered_mask(grid_u, grid_v, [inlier_corners(result)])
-    index_u, index_v = np.searchsorted(grid_u, uv[:, 0]), np.searchsorted(grid_v, uv[:, 1])
-    return float(np.median(errors[covered[index_v, index_u]]))
+    """Median projection difference of ``result``'s camera from the true
+    camera over the covered region (conica.covered.difference_from_truth)."""
+    return float(difference_from_truth(truth, result)["median_px"])

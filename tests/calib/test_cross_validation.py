@@ -29,7 +29,8 @@ from conica.calib.cross_validation import halves, read_groups
 from conica.calib.observations import Frame, Observations
 from conica.calib.result import FrameReport
 from conica.cli import main
-from conica.covered import covered_mask
+from conica.accuracy import projection_errors
+from conica.covered import covered_mask, difference_from_truth
 from conica.diff import ProjectionDiff, diff_statistics, projection_diff
 from conica.errors import InputError
 from conica.report import load_result
@@ -110,6 +111,31 @@ def test_the_covered_region_of_a_hand_made_grid():
     # (90,0)=10, (90,50)=40 (on the boundary: covered), (60,50)=sqrt(30^2+40^2)=50 (not).
     expected = np.array([[True, True, False, False], [False, False, False, True]])
     assert np.array_equal(covered_mask(u, v, [a, b]), expected)
+
+
+def test_the_difference_from_the_truth_fits_its_rotation_on_the_covered_region_alone():
+    # A splined EUCM whose field is zero but on one outermost column of its 12 x 12
+    # control values (du at the largest s_x): a cubic B-spline's value depends on the 4 x 4 nearest control
+    # values (detail/bspline.hpp), so within 7/9 of the grid's half-width R
+    # (|s| < 1.60 here, 77 deg) the camera is its EUCM core exactly, and d(0) = 0.
+    # Corners within 50 deg must then give no difference from that core, although
+    # the rim's 20 px to the right would turn a rotation fitted over the whole image.
+    core = [300.0, 300.5, 640.0, 480.0, 0.6, 1.05]
+    field = np.zeros((2, 12, 12))
+    field[0, -1, :] = 20.0
+    spline = MODELS["eucm_spline"].from_params([*core, 1.6, *field.ravel()], size=(1280, 960))
+    truth = MODELS["eucm"].from_params(core, size=(1280, 960))
+    rng = np.random.default_rng(5)
+    angle, azimuth = np.radians(50) * np.sqrt(rng.uniform(size=400)), rng.uniform(0, 2 * np.pi, 400)
+    rays = np.column_stack([np.sin(angle) * np.cos(azimuth), np.sin(angle) * np.sin(azimuth), np.cos(angle)])
+    uv, _ = truth.project(rays)
+    result = SimpleNamespace(camera=spline, residuals=[(0, 0, u, v, 0.0, 0.0, "inlier") for u, v in uv])
+    assert difference_from_truth(truth, result)["median_px"] < 1e-9
+    whole_image, pixels = projection_errors(truth, spline)
+    near = covered_mask(np.unique(pixels[:, 0]), np.unique(pixels[:, 1]), [uv])
+    index_u = np.searchsorted(np.unique(pixels[:, 0]), pixels[:, 0])
+    index_v = np.searchsorted(np.unique(pixels[:, 1]), pixels[:, 1])
+    assert np.median(whole_image[near[index_v, index_u]]) > 1e-3  # 0.03 px: what the covered fit corrects
 
 
 def test_statistics_of_a_hand_made_diff_map():
