@@ -52,7 +52,7 @@ def _mixed_pixels(cam, n: int, rng: np.random.Generator) -> np.ndarray:
     return np.ascontiguousarray(uv)
 
 
-VECTORISED = ("eucm", "ucm", "ds", "fov", "ucmd", "pinhole", "kb4")  # both ways (conica/batch/kernels.inc)
+VECTORISED = ("eucm", "eucmt", "ucm", "ds", "fov", "ucmd", "pinhole", "kb4")  # both ways (conica/batch/kernels.inc)
 
 
 def _isas(model: str) -> list[str]:

@@ -63,15 +63,20 @@ std::vector<double> boundary_radii2(const Model& cam) {
   return {};
 }
 
-/// For the models that distort the normalised plane (pinhole, UCM-D), the
-/// radii^2 there, before distortion, where unprojection ends: the fold, where
-/// the Newton solve from the series gives up and the robust path takes over
-/// (without a fold, the far field r = 10 and 1000, where the series diverges
-/// and the robust path's radial solve takes log-space steps), and UCM-D's
-/// xi > 1 limit of the lift.
+/// For the models that distort the normalised plane (pinhole, UCM-D; EUCMT's
+/// tilt map), the radii^2 there, before distortion, where unprojection ends:
+/// the fold, where the Newton solve from the series gives up and the robust
+/// path takes over (without a fold, the far field r = 10 and 1000, where the
+/// series diverges and the robust path's radial solve takes log-space
+/// steps), UCM-D's xi > 1 limit of the lift, and EUCMT's EUCM fold (alpha >
+/// 0.5: eq. 39).
 template <typename Model>
 std::vector<double> undistorted_boundary_radii2(const Model& cam) {
   std::vector<double> radii2;
+  if constexpr (std::is_same_v<Model, conica::EUCMT<double>>) {
+    const auto& p = cam.params();
+    if (p[4] > 0.5) radii2.push_back(1 / ((2 * p[4] - 1) * p[5]));
+  }
   if constexpr (std::is_same_v<Model, conica::Pinhole<double>> || std::is_same_v<Model, conica::UCMD<double>>) {
     radii2 = std::isfinite(cam.fold_r2()) ? std::vector<double>{cam.fold_r2()} : std::vector<double>{1e2, 1e6};
   }
@@ -82,13 +87,106 @@ std::vector<double> undistorted_boundary_radii2(const Model& cam) {
   return radii2;
 }
 
-/// The normalised pixel (before K) of m = (x, y): the distortion of the models that have one, else m.
+/// The normalised pixel (before K) of m = (x, y): the distortion of the
+/// models that have one, EUCMT's tilt map (eucmt.hpp's header: ((x - t1 t2 y)
+/// / D, y / D), D = 1 + t2 x - t1 y), else m.
 template <typename Model>
 Vec2d distorted(const Model& cam, double x, double y) {
   if constexpr (std::is_same_v<Model, conica::Pinhole<double>> || std::is_same_v<Model, conica::UCMD<double>>) {
     return cam.distortion().distort(Vec2d(x, y));
+  } else if constexpr (std::is_same_v<Model, conica::EUCMT<double>>) {
+    const double t1 = cam.params()[6], t2 = cam.params()[7], D = 1 + t2 * x - t1 * y;
+    return {(x - t1 * t2 * y) / D, y / D};
   }
   return {x, y};
+}
+
+/// Where f changes sign between a and b (either order) from f > 0 to f <= 0:
+/// adjacent doubles lo, hi with f(lo) > 0 >= f(hi), by bisection, and the
+/// doubles up to 4 ulps either side of each appended to `out`; nothing where
+/// f(a), f(b) do not bracket a change (NaN included). Returns how many of the
+/// appended doubles give f = 0 exactly.
+template <typename F>
+int add_sign_change(const F& f, double a, double b, std::vector<double>& out) {
+  if (f(b) > 0) std::swap(a, b);
+  if (!(f(a) > 0 && f(b) <= 0)) return 0;
+  const std::size_t first = out.size();
+  for (double mid = a + (b - a) / 2; mid != a && mid != b; mid = a + (b - a) / 2) (f(mid) > 0 ? a : b) = mid;
+  for (double x : {a, b}) {
+    out.push_back(x);
+    double up = x, down = x;
+    for (int k = 0; k < 4; ++k) {
+      up = std::nextafter(up, kInf);
+      down = std::nextafter(down, -kInf);
+      out.insert(out.end(), {up, down});
+    }
+  }
+  return static_cast<int>(std::count_if(out.begin() + first, out.end(), [&](double x) { return f(x) == 0; }));
+}
+
+// EUCMT's edge of the tilt map, D = 0, where its validity ends past EUCM's:
+// the vector kernels' D > 0 and det > 0 must flip exactly where the scalar
+// model's do. Each line is crossed at two places: on the u (or x) axis, and
+// at its point nearest the principal point (or the optical axis); the
+// samples with t2 = 0 have t1 = 0 too, and no edge.
+
+/// Pixels on the line det(a, b) = 1 - t2 a + t1 (1 - t2^2) b = 0 of the
+/// normalised pixel (a, b) = K^-1 p (eucmt.hpp's inverse, written out here),
+/// crossed along u: the last pixel with det > 0, the first with det <= 0
+/// (det = 0 exactly where the rounding gives it) and 4 ulps of u either side.
+/// Returns how many have det = 0 exactly.
+template <typename Model>
+int add_tilt_edge_pixels(const Model& cam, std::vector<double>& uv) {
+  int zeros = 0;
+  if constexpr (std::is_same_v<Model, conica::EUCMT<double>>) {
+    const auto& p = cam.params();
+    const double t1 = p[6], t2 = p[7];
+    if (t2 == 0) return 0;
+    const double g1 = t1 * (1 - t2 * t2), gg = t2 * t2 + g1 * g1;  // det = 1 + (-t2, g1) . (a, b)
+    for (const Vec2d& n : {Vec2d(1 / t2, 0), Vec2d(t2 / gg, -g1 / gg)}) {
+      const double u = p[2] + p[0] * n[0], v = p[3] + p[1] * n[1], du = 1e-6 * (std::abs(u) + p[0]);
+      const auto det = [&](double w) {
+        return 1 - t2 * ((w - p[2]) / p[0]) + t1 * (1 - t2 * t2) * ((v - p[3]) / p[1]);
+      };
+      std::vector<double> us;
+      zeros += add_sign_change(det, u - du, u + du, us);
+      for (double w : us) uv.insert(uv.end(), {w, v});
+    }
+  }
+  return zeros;
+}
+
+/// Points where D = 1 + t2 mx - t1 my = 0 of EUCM's m (the unit EUCM's
+/// projection with the camera's alpha and beta): the rays of m on that line
+/// (where EUCM lifts them), crossed along x as add_tilt_edge_pixels crosses
+/// u, at depths 1 and 1e3. Returns how many have D = 0 exactly at depth 1.
+template <typename Model>
+int add_tilt_edge_points(const Model& cam, std::vector<double>& X) {
+  int zeros = 0;
+  if constexpr (std::is_same_v<Model, conica::EUCMT<double>>) {
+    const auto& p = cam.params();
+    const double t1 = p[6], t2 = p[7];
+    if (t2 == 0) return 0;
+    typename conica::EUCM<double>::Params unit;
+    unit << 1, 1, 0, 0, p[4], p[5];
+    const conica::EUCM<double> eucm(unit);
+    const double tt = t1 * t1 + t2 * t2;  // D = 1 + (t2, -t1) . m
+    for (const Vec2d& m : {Vec2d(-1 / t2, 0), Vec2d(-t2 / tt, t1 / tt)}) {
+      Vec3d ray;
+      if (!eucm.unproject(m, ray)) continue;
+      const auto D = [&](double x) {
+        Vec2d e;
+        return eucm.project(Vec3d(x, ray[1], ray[2]), e) ? 1 + t2 * e[0] - t1 * e[1] : kNaN;
+      };
+      const double dx = 1e-6 * (std::abs(ray[0]) + 1);
+      std::vector<double> xs;
+      zeros += add_sign_change(D, ray[0] - dx, ray[0] + dx, xs);
+      for (double depth : {1.0, 1e3}) {
+        for (double x : xs) X.insert(X.end(), {depth * x, depth * ray[1], depth * ray[2]});
+      }
+    }
+  }
+  return zeros;
 }
 
 /// Pixels: the principal point, non-finite pixels, pixels at and around the
@@ -114,6 +212,7 @@ std::vector<double> test_pixels(const Model& cam, const Sample& s, std::mt19937_
       }
     }
   }
+  add_tilt_edge_pixels(cam, uv);
   std::uniform_real_distribution<double> u(-s.width, 2.0 * s.width), v(-s.height, 2.0 * s.height);
   while (uv.size() < 2 * kRandomRows) uv.insert(uv.end(), {u(rng), v(rng)});
   return uv;
@@ -163,6 +262,7 @@ std::vector<double> test_points(const Model& cam, const std::vector<double>& pix
     for (double dz : {-1e-12, 0.0, 1e-12}) X.insert(X.end(), {ray[0], ray[1], ray[2] + dz});
   }
   add_limit_rays(cam, 24, 1, rng, X);  // at the limit and one ulp either side
+  add_tilt_edge_points(cam, X);
   std::uniform_real_distribution<double> log_depth(-3, 3);
   while (X.size() < 3 * kRandomRows) {
     const Vec3d d = random_direction(rng) * std::pow(10.0, log_depth(rng));
@@ -366,6 +466,53 @@ TYPED_TEST(BatchApi, PixelsAtTheRimWhereNewtonNeedsTheMostStepsGiveTheScalarMode
   } else {
     GTEST_SKIP() << "closed-form unprojection: no iterations";
   }
+}
+
+// EUCMT's D = 0 edge alone (add_tilt_edge_pixels, add_tilt_edge_points; the
+// first test mixes the same rows among its random ones), under every ISA at
+// every length, with a check that the rows do cross the edge: on the
+// samples where D = 0 lies inside EUCM's valid field, both valid and invalid
+// flags among them, and det = 0 and D = 0 exactly on some (the scalar
+// model's boundary case itself; measured: on every tilted sample's pixels,
+// and on the points of the two samples whose EUCM field reaches D = 0).
+TEST(BatchTiltEdge, EucmtRowsEitherSideOfDZeroKeepTheScalarFlags) {
+  using Model = conica::EUCMT<double>;
+  const IsaGuard guard;
+  int crossed_pixels = 0, crossed_points = 0, zero_det = 0, zero_D = 0;
+  for (const Sample& s : SamplesOf<Model>::get()) {
+    const Model cam = make_model<Model>(s);
+    std::vector<double> uv, X;
+    zero_det += add_tilt_edge_pixels(cam, uv);
+    zero_D += add_tilt_edge_points(cam, X);
+    std::vector<int> pixel_flags, point_flags;
+    for (std::size_t i = 0; i < uv.size(); i += 2) {
+      Vec3d r;
+      pixel_flags.push_back(cam.unproject(Vec2d(uv[i], uv[i + 1]), r));
+    }
+    for (std::size_t i = 0; i < X.size(); i += 3) {
+      Vec2d q;
+      point_flags.push_back(cam.project(Vec3d(X[i], X[i + 1], X[i + 2]), q));
+    }
+    const auto both = [](const std::vector<int>& f) {
+      return std::count(f.begin(), f.end(), 1) > 0 && std::count(f.begin(), f.end(), 0) > 0;
+    };
+    crossed_pixels += both(pixel_flags);
+    crossed_points += both(point_flags);
+    for (conica::BatchIsa isa : conica::available_batch_isas()) {
+      conica::set_batch_isa(isa);
+      const std::string what = std::string(conica::to_string(isa)) + " " + s.name;
+      for (std::size_t n : {std::size_t(0), std::size_t(1), std::size_t(7), std::size_t(9), std::size_t(17)}) {
+        expect_project_matches(cam, X, std::min(n, X.size() / 3), what + " n=" + std::to_string(n));
+        expect_unproject_matches(cam, uv, std::min(n, uv.size() / 2), what + " n=" + std::to_string(n));
+      }
+      expect_project_matches(cam, X, X.size() / 3, what + " all edge points");
+      expect_unproject_matches(cam, uv, uv.size() / 2, what + " all edge pixels");
+    }
+  }
+  EXPECT_GT(crossed_pixels, 0);
+  EXPECT_GT(crossed_points, 0);
+  EXPECT_GT(zero_det, 0);
+  EXPECT_GT(zero_D, 0);
 }
 
 TEST(BatchAnyCamera, VisitsTheModelItHolds) {

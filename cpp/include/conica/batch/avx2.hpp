@@ -15,6 +15,7 @@
 
 #include "conica/models/double_sphere.hpp"
 #include "conica/models/eucm.hpp"
+#include "conica/models/eucmt.hpp"
 #include "conica/models/fov.hpp"
 #include "conica/models/kannala_brandt.hpp"
 #include "conica/models/pinhole.hpp"

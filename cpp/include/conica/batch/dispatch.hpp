@@ -13,6 +13,7 @@
 #include "conica/batch/neon.hpp"
 #include "conica/models/double_sphere.hpp"
 #include "conica/models/eucm.hpp"
+#include "conica/models/eucmt.hpp"
 #include "conica/models/fov.hpp"
 #include "conica/models/kannala_brandt.hpp"
 #include "conica/models/pinhole.hpp"
@@ -23,15 +24,15 @@
 namespace conica::batch_detail {
 
 /// Whether kernels.inc has a vector unprojection of Camera: the closed-form
-/// models EUCM, UCM, Double Sphere and FOV, and the iterative KB4, UCM-D and
-/// pinhole (their Newton solves lane by lane). EUCM-spline has none and runs
-/// its scalar code on every row.
+/// models EUCM, EUCMT, UCM, Double Sphere and FOV, and the iterative KB4,
+/// UCM-D and pinhole (their Newton solves lane by lane). EUCM-spline has none
+/// and runs its scalar code on every row.
 template <typename Camera>
 inline constexpr bool kHasUnprojectKernels =
-    std::is_same_v<Camera, EUCM<double>> || std::is_same_v<Camera, UCM<double>> ||
-    std::is_same_v<Camera, DoubleSphere<double>> || std::is_same_v<Camera, FOV<double>> ||
-    std::is_same_v<Camera, KannalaBrandt4<double>> || std::is_same_v<Camera, UCMD<double>> ||
-    std::is_same_v<Camera, Pinhole<double>>;
+    std::is_same_v<Camera, EUCM<double>> || std::is_same_v<Camera, EUCMT<double>> ||
+    std::is_same_v<Camera, UCM<double>> || std::is_same_v<Camera, DoubleSphere<double>> ||
+    std::is_same_v<Camera, FOV<double>> || std::is_same_v<Camera, KannalaBrandt4<double>> ||
+    std::is_same_v<Camera, UCMD<double>> || std::is_same_v<Camera, Pinhole<double>>;
 
 /// Whether kernels.inc has a vector projection of Camera: the same models
 /// (KB4 and FOV with a vector atan2).
@@ -40,7 +41,10 @@ inline constexpr bool kHasProjectKernels = kHasUnprojectKernels<Camera>;
 
 /// How far a vector projection's pixels may lie from the scalar model's: each
 /// coordinate within kProjectTolerance (max(fu, fv) + |u|), u the scalar
-/// model's coordinate; 0 where the kernel is the scalar model bit for bit.
+/// model's coordinate; 0 where the kernel is the scalar model bit for bit
+/// (EUCMT both ways, for one, measured over 2e6 random points and 2e6 random
+/// pixels on each of its seven test cameras, AVX2 and AVX-512: no bit of a
+/// pixel, ray or valid flag differs; docs/benchmarks.md).
 /// KB4's and FOV's angles come from a vector atan2 (kernels.inc,
 /// atan2_upper): the largest difference measured over 2e6 random points on
 /// each of the five test cameras of each model was 1.1e-15 (max(fu, fv) + |u|)

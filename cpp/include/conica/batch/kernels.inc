@@ -1,8 +1,9 @@
-// conica/batch/kernels.inc — the batch kernels of EUCM, UCM, Double Sphere,
-// FOV and KB4 both ways and of UCM-D and pinhole projection (KB4's
-// unprojection its Newton solve lane by lane), written once over the vector
-// type V (kLanes doubles), its mask
-// M and the row loads and stores of the including ISA header (avx512.hpp,
+// conica/batch/kernels.inc — the batch kernels of EUCM, EUCMT (EUCM with two
+// tangential terms; EUCM's pieces, eucm_normalized and eucm_lift, shared),
+// UCM, Double Sphere, FOV, KB4, UCM-D and pinhole both ways (the iterative
+// unprojections of KB4, UCM-D and pinhole their Newton solves lane by lane),
+// written once over the vector type V (kLanes doubles), its mask M and the
+// row loads and stores of the including ISA header (avx512.hpp,
 // avx2.hpp, neon.hpp), which includes this file inside its namespace; no
 // include guard.
 //
@@ -21,57 +22,139 @@
 inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+/// EUCM's shape as the vector constants of eucm_normalized and eucm_lift:
+/// the scalar model's expressions of alpha and beta, evaluated once.
+struct EucmShape {
+  V a, b, g;        // alpha, beta, 1 - alpha
+  V c_z, c_eta;     // valid_given_eta's fold test: z (2 alpha - 1) >= (alpha - 1) eta
+  V disc_k, num_k;  // eq. 38's (2 alpha - 1) beta and eq. 37's alpha^2 beta
+  bool fold;        // alpha > 0.5: the fold test applies
+};
+
+/// The EucmShape of EUCM's alpha and beta.
+inline EucmShape eucm_shape(double alpha, double beta) {
+  return {splat(alpha),
+          splat(beta),
+          splat(1.0 - alpha),
+          splat(2.0 * alpha - 1.0),
+          splat(alpha - 1.0),
+          splat((2.0 * alpha - 1.0) * beta),
+          splat(alpha * alpha * beta),
+          alpha > 0.5};
+}
+
+/// EUCM::project's m = (x / eta, y / eta) (eq. 11, 20) and its valid flags
+/// (valid_given_eta: eta > 0 and finite, and the fold where alpha > 0.5).
+inline M eucm_normalized(const EucmShape& s, V x, V y, V z, V& mx, V& my) {
+  const V rho = sqrt(s.b * (x * x + y * y) + z * z);  // eq. 11
+  const V eta = s.a * rho + s.g * z;                  // eq. 20
+  M ok = (eta > splat(0.0)) & (eta < splat(kInfinity));
+  if (s.fold) ok = ok & (z * s.c_z >= s.c_eta * eta);
+  mx = x / eta;
+  my = y / eta;
+  return ok;
+}
+
 /// EUCM::project (eq. 11, 20 and the fold of valid_given_eta).
 inline std::size_t project(const EUCM<double>& camera, const double* X, std::size_t n, double* uv, bool* valid) {
   const auto& p = camera.params();
-  const double alpha = p[4], beta = p[5];
-  const bool fold = alpha > 0.5;  // valid_given_eta's second test
-  const V a = splat(alpha), b = splat(beta), g = splat(1.0 - alpha), fu = splat(p[0]), fv = splat(p[1]),
-          u0 = splat(p[2]), v0 = splat(p[3]), zero = splat(0.0), inf = splat(kInfinity), nan = splat(kNaN),
-          c_z = splat(2.0 * alpha - 1.0), c_eta = splat(alpha - 1.0);
+  const EucmShape shape = eucm_shape(p[4], p[5]);
+  const V fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]), v0 = splat(p[3]), nan = splat(kNaN);
   std::size_t i = 0;
   for (; i + kLanes <= n; i += kLanes) {
-    V x, y, z;
+    V x, y, z, mx, my;
     load_rows(X + 3 * i, x, y, z);
-    const V rho = sqrt(b * (x * x + y * y) + z * z);  // eq. 11
-    const V eta = a * rho + g * z;                    // eq. 20
-    M ok = (eta > zero) & (eta < inf);
-    if (fold) ok = ok & (z * c_z >= c_eta * eta);
-    store_rows(uv + 2 * i, select(ok, fu * (x / eta) + u0, nan), select(ok, fv * (y / eta) + v0, nan));
+    const M ok = eucm_normalized(shape, x, y, z, mx, my);
+    store_rows(uv + 2 * i, select(ok, fu * mx + u0, nan), select(ok, fv * my + v0, nan));
     store_flags(valid + i, ok);
   }
   return i;
 }
 
-/// EUCM::unproject (eq. 37-39 by detail::eucm_surface, then the normalisation).
+/// EUCM::unproject after its K^-1: m lifted by detail::eucm_surface
+/// (eq. 37-39) and normalised; the unit rays r (NaN where invalid) and the
+/// valid flags.
+inline M eucm_lift(const EucmShape& s, V mx, V my, V& rx, V& ry, V& rz) {
+  const V one = splat(1.0), zero = splat(0.0);
+  const V r2 = mx * mx + my * my;
+  const V disc = one - s.disc_k * r2;  // eq. 38
+  const M ok = (disc >= zero) & (r2 < splat(kInfinity));
+  const V num = one - s.num_k * r2;  // eq. 37
+  const V den = s.a * sqrt(disc) + one - s.a;
+  // The ray through (den mx, den my, num), or (mx, my, 0) / |m| where den = 0 (alpha = 1 on the eq. 39 boundary).
+  const M lifted = den > zero;
+  const V qx = select(lifted, den * mx, mx), qy = select(lifted, den * my, my), qz = select(lifted, num, zero);
+  const V scale = select(ok, one / sqrt(qx * qx + qy * qy + qz * qz), splat(kNaN));
+  rx = qx * scale;
+  ry = qy * scale;
+  rz = qz * scale;
+  const M flat = ok & !lifted;
+  if (any(flat)) {
+    const V norm_m = sqrt(r2);
+    rx = select(flat, mx / norm_m, rx);
+    ry = select(flat, my / norm_m, ry);
+  }
+  return ok;
+}
+
+/// EUCM::unproject (its K^-1 by 1 / fu, 1 / fv, then eucm_lift).
 inline std::size_t unproject(const EUCM<double>& camera, const double* uv, std::size_t n, double* rays, bool* valid) {
   const auto& p = camera.params();
-  const double alpha = p[4], beta = p[5];
-  const V a = splat(alpha), one = splat(1.0), zero = splat(0.0), inf = splat(kInfinity), nan = splat(kNaN),
-          disc_k = splat((2.0 * alpha - 1.0) * beta), num_k = splat(alpha * alpha * beta), u0 = splat(p[2]),
-          v0 = splat(p[3]), inv_fu = splat(1.0 / p[0]), inv_fv = splat(1.0 / p[1]);
+  const EucmShape shape = eucm_shape(p[4], p[5]);
+  const V u0 = splat(p[2]), v0 = splat(p[3]), inv_fu = splat(1.0 / p[0]), inv_fv = splat(1.0 / p[1]);
   std::size_t i = 0;
   for (; i + kLanes <= n; i += kLanes) {
-    V u, v;
+    V u, v, rx, ry, rz;
     load_rows(uv + 2 * i, u, v);
-    const V mx = (u - u0) * inv_fu, my = (v - v0) * inv_fv;
-    const V r2 = mx * mx + my * my;
-    const V disc = one - disc_k * r2;  // eq. 38
-    const M ok = (disc >= zero) & (r2 < inf);
-    const V num = one - num_k * r2;  // eq. 37
-    const V den = a * sqrt(disc) + one - a;
-    // The ray through (den mx, den my, num), or (mx, my, 0) / |m| where den = 0 (alpha = 1 on the eq. 39 boundary).
-    const M lifted = den > zero;
-    const V qx = select(lifted, den * mx, mx), qy = select(lifted, den * my, my), qz = select(lifted, num, zero);
-    const V scale = select(ok, one / sqrt(qx * qx + qy * qy + qz * qz), nan);
-    V rx = qx * scale, ry = qy * scale;
-    const V rz = qz * scale;
-    const M flat = ok & !lifted;
-    if (any(flat)) {
-      const V norm_m = sqrt(r2);
-      rx = select(flat, mx / norm_m, rx);
-      ry = select(flat, my / norm_m, ry);
-    }
+    const M ok = eucm_lift(shape, (u - u0) * inv_fu, (v - v0) * inv_fv, rx, ry, rz);
+    store_rows(rays + 3 * i, rx, ry, rz);
+    store_flags(valid + i, ok);
+  }
+  return i;
+}
+
+/// EUCMT::project: the unit EUCM's m (eucm_normalized, then its K, 1 m + 0,
+/// as the model's surface_ computes it), then the tilt map n = (mx - t1 t2
+/// my, my) / D with D = 1 + t2 mx - t1 my, valid where EUCM's m is and D > 0.
+inline std::size_t project(const EUCMT<double>& camera, const double* X, std::size_t n, double* uv, bool* valid) {
+  const auto& p = camera.params();
+  const EucmShape shape = eucm_shape(p[4], p[5]);
+  const V fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]), v0 = splat(p[3]), t1 = splat(p[6]), t2 = splat(p[7]),
+          t1t2 = splat(p[6] * p[7]), zero = splat(0.0), one = splat(1.0), nan = splat(kNaN);
+  std::size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    V x, y, z, ex, ey;
+    load_rows(X + 3 * i, x, y, z);
+    M ok = eucm_normalized(shape, x, y, z, ex, ey);
+    const V mx = one * ex + zero, my = one * ey + zero;
+    const V D = one + t2 * mx - t1 * my;  // tilt_denominator
+    ok = ok & (D > zero);
+    store_rows(uv + 2 * i, select(ok, fu * ((mx - t1t2 * my) / D) + u0, nan), select(ok, fv * (my / D) + v0, nan));
+    store_flags(valid + i, ok);
+  }
+  return i;
+}
+
+/// EUCMT::unproject: n = K^-1 p, the tilt map inverted in closed form, m =
+/// (a + t1 t2 b, b) / det with det = 1 - t2 a + t1 (1 - t2^2) b, valid where
+/// det > 0 and finite (m NaN elsewhere, so that the lift fails there too),
+/// then the unit EUCM's K^-1, (m - 0) * 1, and eucm_lift.
+inline std::size_t unproject(const EUCMT<double>& camera, const double* uv, std::size_t n, double* rays, bool* valid) {
+  const auto& p = camera.params();
+  const EucmShape shape = eucm_shape(p[4], p[5]);
+  const double t1 = p[6], t2 = p[7];
+  const V fu = splat(p[0]), fv = splat(p[1]), u0 = splat(p[2]), v0 = splat(p[3]), vt2 = splat(t2),
+          det_k = splat(t1 * (1.0 - t2 * t2)), t1t2 = splat(t1 * t2), zero = splat(0.0), one = splat(1.0),
+          inf = splat(kInfinity), nan = splat(kNaN);
+  std::size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    V u, v, rx, ry, rz;
+    load_rows(uv + 2 * i, u, v);
+    const V a = (u - u0) / fu, b = (v - v0) / fv;
+    const V det = one - vt2 * a + det_k * b;
+    const M inverted = (det > zero) & (det < inf);
+    const V mx = select(inverted, (a + t1t2 * b) / det, nan), my = select(inverted, b / det, nan);
+    const M ok = eucm_lift(shape, (mx - zero) * one, (my - zero) * one, rx, ry, rz);
     store_rows(rays + 3 * i, rx, ry, rz);
     store_flags(valid + i, ok);
   }
