@@ -87,6 +87,16 @@ struct Typical<conica::DoubleSphere<double>> {
   static constexpr int kWidth = 512, kHeight = 512;
 };
 
+// conica's own EUCMT calibration of OpenCV's fisheye stereo set, left camera,
+// 1280x800 (`conica calibrate opencv_fisheye_stereo_jy/left --cols 8 --rows 6
+// --square 0.0244 --model eucmt`, RMS 0.2176 px; docs/calibration.md).
+template <>
+struct Typical<conica::EUCMT<double>> {
+  static constexpr std::array<double, 8> kParams = {562.995,  564.877, 619.142,    379.140,
+                                                    0.633096, 1.06132, 0.00383843, -0.00193870};
+  static constexpr int kWidth = 1280, kHeight = 800;
+};
+
 // OpenCV's cv::fisheye::calibrate on its own fisheye stereo set, left camera,
 // 1280x800 (../shared/data/README.md).
 template <>
