@@ -18,6 +18,7 @@ from batch_bounds import pixels_match, rays_match
 from camera_samples import MODEL_FIXTURES, samples_of
 from sampling import plane_pixels, sphere_directions
 
+import conica
 from conica import _core
 
 ISAS = _core.available_batch_isas()
@@ -89,6 +90,74 @@ def test_batch_unproject_is_the_scalar_model(model, sample_id, restore_isa):
         assert np.array_equal(valid, valid_scalar), (isa, n)
         assert rays_match(cam, rays, rays_scalar), (isa, n)
         assert np.isnan(rays[~valid]).all() and np.isfinite(rays[valid]).all()
+
+
+def _crossing(f, a: float, b: float) -> list:
+    """Where f changes sign between a and b (either order) from f > 0 to f <= 0:
+    the adjacent doubles lo, hi with f(lo) > 0 >= f(hi) (bisection) and the 4
+    doubles either side of each; [] where f(a), f(b) do not bracket a change."""
+    if f(b) > 0:
+        a, b = b, a
+    if not (f(a) > 0 >= f(b)):
+        return []
+    mid = a + (b - a) / 2
+    while mid not in (a, b):
+        a, b = (mid, b) if f(mid) > 0 else (a, mid)
+        mid = a + (b - a) / 2
+    out = []
+    for x in (a, b):
+        for direction in (np.inf, -np.inf):
+            step = x
+            for _ in range(4):
+                step = float(np.nextafter(step, direction))
+                out.append(step)
+        out.append(x)
+    return out
+
+
+TILTED_EUCMT = [sample_id for sample_id, s in samples_of("eucmt").items() if s.params["t2"] != 0]
+
+
+@pytest.mark.parametrize("sample_id", TILTED_EUCMT)
+def test_eucmt_rows_either_side_of_the_tilt_edge_are_the_scalar_model(sample_id, restore_isa):
+    """EUCMT's validity ends past EUCM's where D = 1 + t2 mx - t1 my = 0, m
+    EUCM's normalised point, and its inverse's where det = 1 - t2 a + t1 (1 -
+    t2^2) b = 0, (a, b) = K^-1 p (models/eucmt.hpp; written out here only to
+    place the rows): pixels crossing det = 0 along u on the row v = v0, and
+    points crossing D = 0 along x in the plane through the ray of the line's
+    point with my = 0 (where EUCM lifts it), at depths 1 and 1e3."""
+    sample = samples_of("eucmt")[sample_id]
+    cam = sample.camera()
+    fu, fv, u0, v0, alpha, beta, t1, t2 = (sample.params[k] for k in conica.MODELS["eucmt"].param_names)
+
+    def det(u: float) -> float:
+        return 1 - t2 * ((u - u0) / fu) + t1 * (1 - t2 * t2) * ((v0 - v0) / fv)
+
+    u, du = u0 + fu / t2, 1e-6 * (abs(u0 + fu / t2) + fu)
+    uv = np.array([[w, v0] for w in _crossing(det, u - du, u + du)])
+    unit = conica.EUCM(fu=1.0, fv=1.0, u0=0.0, v0=0.0, alpha=alpha, beta=beta)
+    ray = unit.unproject(np.array([[-1 / t2, 0.0]]), jacobians=True)[0][0]
+
+    def D(x: float) -> float:
+        m, valid, _, _ = unit.project(np.array([[x, ray[1], ray[2]]]), jacobians=True)
+        return 1 + t2 * m[0, 0] - t1 * m[0, 1] if valid[0] else np.nan
+
+    dx = 1e-6 * (abs(ray[0]) + 1)
+    xs = _crossing(D, ray[0] - dx, ray[0] + dx) if np.isfinite(ray[0]) else []
+    X = np.array([[depth * x, depth * ray[1], depth * ray[2]] for depth in (1.0, 1e3) for x in xs]).reshape(-1, 3)
+    assert len(uv) == 18
+    if len(X):  # the points straddle D = 0: valid on one side, not on the other
+        valid_scalar = cam.project(X, jacobians=True)[1]
+        assert valid_scalar.any() and not valid_scalar.all()
+    for isa in ISAS:
+        _core.set_batch_isa(isa)
+        rays, valid = cam.unproject(uv)
+        rays_scalar, valid_scalar, _ = cam.unproject(uv, jacobians=True)
+        assert np.array_equal(valid, valid_scalar) and rays_match(cam, rays, rays_scalar), isa
+        if len(X):
+            pixels, valid = cam.project(X)
+            pixels_scalar, valid_scalar, _, _ = cam.project(X, jacobians=True)
+            assert np.array_equal(valid, valid_scalar) and pixels_match(cam, pixels, pixels_scalar), isa
 
 
 def test_the_isa_switch_names_and_refuses(restore_isa):
