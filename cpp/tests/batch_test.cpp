@@ -3,8 +3,9 @@
 // valid flags equal, the pixels and rays bit for bit (NaN where invalid, as
 // the scalar model writes them), on random points and pixels and on the edge
 // cases (NaN, +-inf, the origin, the optical axis, points behind, overflow,
-// the fold, the unprojection's boundary radius, and rays within a few ulps
-// of the angle where a projection stops being valid), at lengths that are
+// the fold, the unprojection's boundary radius, rays within a few ulps of
+// the angle where a projection stops being valid, and EUCMT's D = 0 edge,
+// the ulp neighbours either side of it), at lengths that are
 // not multiples of any lane count, and on a batch large enough to be split
 // across threads. The expected values are the scalar model's own project and
 // unproject, row by row: the kernels must reproduce exactly those, but for

@@ -2,8 +2,8 @@
 // for every registered model (and AnyCamera), over contiguous row-major
 // double arrays, split across the cores when large, with vector kernels
 // (AVX-512, AVX2 or NEON, chosen at run time; conica/batch/isa.hpp) for
-// every model both ways but the splined EUCM, which runs the scalar model on
-// every row (conica/batch/dispatch.hpp). The results are the scalar model's
+// every model both ways (EUCMT's included) but the splined EUCM, which runs
+// the scalar model on every row (conica/batch/dispatch.hpp). The results are the scalar model's
 // bit for bit: pixels, rays, valid flags and the NaN outputs of invalid rows;
 // but KB4's and FOV's pixels and rays, whose atan2, sin and cos are vector
 // polynomials, lie within a stated bound of them (kProjectTolerance,
