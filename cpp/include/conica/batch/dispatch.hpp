@@ -43,8 +43,8 @@ inline constexpr bool kHasProjectKernels = kHasUnprojectKernels<Camera>;
 /// coordinate within kProjectTolerance (max(fu, fv) + |u|), u the scalar
 /// model's coordinate; 0 where the kernel is the scalar model bit for bit
 /// (EUCMT both ways, for one, measured over 2e6 random points and 2e6 random
-/// pixels on each of its seven test cameras, AVX2 and AVX-512: no bit of a
-/// pixel, ray or valid flag differs; docs/benchmarks.md).
+/// pixels on each of its seven test cameras, AVX2, AVX-512 and NEON (under
+/// qemu): no bit of a pixel, ray or valid flag differs; docs/benchmarks.md).
 /// KB4's and FOV's angles come from a vector atan2 (kernels.inc,
 /// atan2_upper): the largest difference measured over 2e6 random points on
 /// each of the five test cameras of each model was 1.1e-15 (max(fu, fv) + |u|)
