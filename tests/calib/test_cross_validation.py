@@ -23,13 +23,13 @@ import numpy as np
 import pytest
 
 from conica import MODELS, Checkerboard
+from conica.accuracy import projection_errors
 from conica.calib.calibrate import calibrate
 from conica.calib.corners_io import write_corners_json
 from conica.calib.cross_validation import halves, read_groups
 from conica.calib.observations import Frame, Observations
 from conica.calib.result import FrameReport
 from conica.cli import main
-from conica.accuracy import projection_errors
 from conica.covered import covered_mask, difference_from_truth
 from conica.diff import ProjectionDiff, diff_statistics, projection_diff
 from conica.errors import InputError

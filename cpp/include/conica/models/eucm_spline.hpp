@@ -137,14 +137,18 @@ class SplinedEUCM {
   /// The calibration's prior on the field (header comment), in pixels: for
   /// each channel, kCurvatureWeight times the second difference of the control
   /// values along each axis at every interior value, and kMagnitudeWeight
-  /// times every value. Chosen on the contiguous halves of
-  /// opencv_fisheye_stereo_jy/left (docs/calibration.md, "The splined
-  /// model"): their projection difference, median (95th percentile) over the
-  /// covered region, was 1.77 (2.84) px with weights 1 and 0.01, 0.72-0.80
-  /// px with 0.3 and 0.001 or with 0.1 and 0.1, 0.26 (1.09) px with these, and
-  /// 0.21-0.25 (1.04-1.14) px with weaker ones, whose field grows to 11-12 px
-  /// of a trade with EUCM's parameters and takes 1.5-4x as long to solve.
-  static constexpr double kCurvatureWeight = 0.1, kMagnitudeWeight = 0.01;
+  /// times every value. Chosen on two lenses (docs/calibration.md, "The
+  /// splined model"). On the contiguous halves of
+  /// opencv_fisheye_stereo_jy/left their projection difference, median (95th
+  /// percentile) over the covered region, was 1.77 (2.84) px with weights 1
+  /// and 0.01, 0.72-0.80 px with 0.3 and 0.001 or with 0.1 and 0.1, 0.26
+  /// (1.09) px with 0.1 and 0.01, 0.25 (1.10) px with these, and 0.21-0.25
+  /// px with weaker ones, whose field grows to 11-12 px of a trade with
+  /// EUCM's parameters and takes up to 4x as long to solve. On 40 renders
+  /// through a KB4 lens EUCM cannot follow
+  /// (benchmarks/flexible_model_renders.py) the median difference from the
+  /// truth was 0.80 px with 0.1 and 0.01, 0.33 px with these (EUCM: 2.38).
+  static constexpr double kCurvatureWeight = 0.03, kMagnitudeWeight = 0.01;
   static constexpr int kNumPriorResiduals = 2 * (2 * (kGrid - 2) * kGrid + kGrid * kGrid);
   /// The prior's residuals at `params` and, when asked, their Jacobian
   /// (kNumPriorResiduals x kNumParams, row-major; constant: the prior is linear).
