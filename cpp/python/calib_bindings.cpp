@@ -10,6 +10,7 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -30,6 +31,7 @@ using Rows = nb::ndarray<const double, nb::shape<-1, Cols>, nb::c_contig, nb::de
 using ObservationKeys = nb::ndarray<const std::int32_t, nb::shape<-1, 4>, nb::c_contig, nb::device::cpu>;
 using Flags = nb::ndarray<const bool, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
 using BowBasisRows = nb::ndarray<const double, nb::shape<-1, 3, calib::kBowSize>, nb::c_contig, nb::device::cpu>;
+using BowGroups = nb::ndarray<const int32_t, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
 
 /// The registered model object `obj` (an instance of one of this module's model classes).
 AnyCamera<double> any_camera(nb::handle obj) {
@@ -65,8 +67,8 @@ nb::object pose_rows(const std::vector<std::optional<Pose>>& poses) {
 calib::Problem make_problem(const nb::list& cameras, const std::vector<std::vector<std::string>>& fixed,
                             const Rows<7>& T_cam_rig, const std::vector<Rows<3>>& targets, int num_frames,
                             const ObservationKeys& keys, const Rows<2>& uv, const Rows<7>& T_rig_target,
-                            const std::vector<BowBasisRows>& bow_basis, const std::optional<Rows<2>>& bow,
-                            bool solve_bow) {
+                            const std::vector<BowBasisRows>& bow_basis, const std::vector<BowGroups>& bow_group,
+                            const std::optional<Rows<2>>& bow, bool solve_bow) {
   const size_t C = cameras.size(), M = keys.shape(0);
   if (fixed.size() != C || T_cam_rig.shape(0) != C) {
     throw nb::value_error("cameras, fixed and T_cam_rig must have one entry per camera");
@@ -78,7 +80,10 @@ calib::Problem make_problem(const nb::list& cameras, const std::vector<std::vect
   if (!bow_basis.empty() && bow_basis.size() != targets.size()) {
     throw nb::value_error("bow_basis must have one entry per target, or none");
   }
-  if (bow && bow->shape(0) != targets.size()) throw nb::value_error("bow must have one row per target");
+  if (!bow_group.empty() && bow_group.size() != targets.size()) {
+    throw nb::value_error("bow_group must have one entry per target, or none");
+  }
+  size_t next_bow = 0;  // the row of bow holding the next group's initial bow
   for (size_t t = 0; t < targets.size(); ++t) {
     calib::Target target;
     for (size_t i = 0; i < targets[t].shape(0); ++i)
@@ -90,8 +95,24 @@ calib::Problem make_problem(const nb::list& cameras, const std::vector<std::vect
       }
       target.solve_bow = solve_bow;
     }
-    if (bow) target.bow = calib::Bow((*bow)(t, 0), (*bow)(t, 1));
+    if (!bow_group.empty() && bow_group[t].shape(0) > 0) {
+      target.bow_group.assign(bow_group[t].data(), bow_group[t].data() + bow_group[t].shape(0));
+      const int groups = 1 + *std::max_element(target.bow_group.begin(), target.bow_group.end());
+      target.bow.assign(std::max(groups, 1), calib::Bow::Zero());  // a negative group fails validation
+    }
+    if (bow) {
+      if (bow->shape(0) < next_bow + target.bow.size()) {
+        throw nb::value_error("bow must have one row per bow group (targets in order, then their groups)");
+      }
+      for (calib::Bow& b : target.bow) {
+        b = calib::Bow((*bow)(next_bow, 0), (*bow)(next_bow, 1));
+        ++next_bow;
+      }
+    }
     p.targets.push_back(std::move(target));
+  }
+  if (bow && bow->shape(0) != next_bow) {
+    throw nb::value_error("bow must have one row per bow group (targets in order, then their groups)");
   }
   p.num_frames = num_frames;
   if (T_rig_target.shape(0) != static_cast<size_t>(p.num_views())) {
@@ -152,10 +173,15 @@ nb::dict to_dict(const calib::Solution& s) {
   d["residuals"] = numpy_array<double>({s.residuals.size(), 2}, residuals);
   put_covariances(d, "covariance", s.covariance);
   put_covariances(d, "extrinsics_covariance", s.extrinsics_covariance);
+  // The bows of every target's groups in one table, targets in order.
   std::vector<double> bows;
-  for (const auto& b : s.bow) bows.insert(bows.end(), b.data(), b.data() + calib::kBowSize);
-  d["bow"] = numpy_array<double>({s.bow.size(), static_cast<size_t>(calib::kBowSize)}, bows);
-  put_covariances(d, "bow_covariance", s.bow_covariance);
+  std::vector<calib::Covariance> bow_covariances;
+  for (std::size_t t = 0; t < s.bow.size(); ++t) {
+    for (const auto& b : s.bow[t]) bows.insert(bows.end(), b.data(), b.data() + calib::kBowSize);
+    bow_covariances.insert(bow_covariances.end(), s.bow_covariance[t].begin(), s.bow_covariance[t].end());
+  }
+  d["bow"] = numpy_array<double>({bows.size() / calib::kBowSize, static_cast<size_t>(calib::kBowSize)}, bows);
+  put_covariances(d, "bow_covariance", bow_covariances);
   d["initial_cost"] = s.initial_cost;
   d["final_cost"] = s.final_cost;
   d["iterations"] = s.iterations;
@@ -171,7 +197,7 @@ nb::dict to_dict(const calib::Solution& s) {
 #define CONICA_SOLVE_ARGS                                                                                           \
   nb::arg("loss") = "huber", nb::arg("loss_scale_px") = 1.0, nb::arg("max_iterations") = 100,                       \
   nb::arg("compute_covariance") = true, nb::arg("threads") = 1, nb::arg("bow_basis") = std::vector<BowBasisRows>{}, \
-  nb::arg("bow") = nb::none(), nb::arg("solve_bow") = true
+  nb::arg("bow_group") = std::vector<BowGroups>{}, nb::arg("bow") = nb::none(), nb::arg("solve_bow") = true
 
 }  // namespace
 
@@ -188,9 +214,9 @@ void bind_calibration(nb::module_& m) {
          const std::vector<Rows<3>>& targets, int num_frames, const ObservationKeys& keys, const Rows<2>& uv,
          const Rows<7>& T_rig_target, const std::optional<Flags>& use, const std::string& loss, double loss_scale_px,
          int max_iterations, bool compute_covariance, int threads, const std::vector<BowBasisRows>& bow_basis,
-         const std::optional<Rows<2>>& bow, bool solve_bow) {
+         const std::vector<BowGroups>& bow_group, const std::optional<Rows<2>>& bow, bool solve_bow) {
         const calib::Problem p = make_problem(cameras, fixed, T_cam_rig, targets, num_frames, keys, uv, T_rig_target,
-                                              bow_basis, bow, solve_bow);
+                                              bow_basis, bow_group, bow, solve_bow);
         const calib::SolveOptions o = solve_options(loss, loss_scale_px, max_iterations, compute_covariance, threads);
         const std::vector<bool> u = flags(use);
         calib::Solution s;
@@ -206,13 +232,17 @@ void bind_calibration(nb::module_& m) {
       "frame, target, point; uv (M, 2); T_rig_target (num_frames * len(targets), 7), NaN rows for\n"
       "unknown views; use (M,) bool or None; bow_basis: per target a (P, 3, 2) array B (point i moves\n"
       "by B[i] @ bow, problem.hpp; its bow is then solved, or held with solve_bow=False) or a\n"
-      "(0, 3, 2) array (a rigid target), or [] for all rigid; bow (T, 2) the initial bows (default 0).\n"
+      "(0, 3, 2) array (a rigid target), or [] for all rigid; bow_group: per target a (P,) int32 array\n"
+      "(point i bows with group bow_group[i], one group per board of a multi-board target) or a (0,)\n"
+      "array (one group), or [] for one group each; bow (G, 2) the initial bows of every target's\n"
+      "groups, targets in order (G = T for one group each; default 0).\n"
       "Poses are qw qx qy qz tx ty tz. Returns a dict:\n"
       "cameras, T_cam_rig, T_rig_target (NaN rows where unknown), residuals (M, 2) = projected -\n"
       "observed (NaN where invalid or unposed), covariance (per camera (N, N) or None),\n"
       "covariance_message, extrinsics_covariance (per camera the 6 x 6 of T_cam_rig in its tangent\n"
       "space, rotation vector on the left then translation; None for camera 0) and its _message,\n"
-      "bow (T, 2) per target, bow_covariance (per target (2, 2) or None) and its _message,\n"
+      "bow (G, 2) per bow group as the argument bow, bow_covariance (per group (2, 2) or None) and\n"
+      "its _message,\n"
       "initial_cost, final_cost, iterations, converged, message, solve_s.");
 
   m.def(
@@ -221,9 +251,10 @@ void bind_calibration(nb::module_& m) {
          const std::vector<Rows<3>>& targets, int num_frames, const ObservationKeys& keys, const Rows<2>& uv,
          const Rows<7>& T_rig_target, const std::optional<Flags>& inliers, const std::string& loss,
          double loss_scale_px, int max_iterations, bool compute_covariance, int threads,
-         const std::vector<BowBasisRows>& bow_basis, const std::optional<Rows<2>>& bow, bool solve_bow) {
+         const std::vector<BowBasisRows>& bow_basis, const std::vector<BowGroups>& bow_group,
+         const std::optional<Rows<2>>& bow, bool solve_bow) {
         const calib::Problem p = make_problem(cameras, fixed, T_cam_rig, targets, num_frames, keys, uv, T_rig_target,
-                                              bow_basis, bow, solve_bow);
+                                              bow_basis, bow_group, bow, solve_bow);
         calib::RobustOptions o;
         o.solve = solve_options(loss, loss_scale_px, max_iterations, compute_covariance, threads);
         const std::vector<bool> start = flags(inliers);

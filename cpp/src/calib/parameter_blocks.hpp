@@ -1,6 +1,6 @@
 // The parameter blocks of one solve, every one in a single buffer in a fixed
 // order: each camera's intrinsics, each camera's T_cam_rig, each target's
-// bow, each view's T_rig_target. Ceres orders parameter blocks by their
+// bow per bow group, each view's T_rig_target. Ceres orders parameter blocks by their
 // address (the columns of its covariance's QR among others), so blocks in
 // separate allocations, whose order the heap decides, changed the last bits
 // of a covariance between two solves of the same problem in one process.
@@ -26,12 +26,15 @@ class ParameterBlocks {
       intrinsics.push_back(params_of(c.camera));
       size += intrinsics.back().size();
     }
-    size += kPoseSize * (C + problem.T_rig_target.size()) + kBowSize * problem.targets.size();
+    size += kPoseSize * (C + problem.T_rig_target.size()) + kBowSize * num_bow_groups(problem);
     values_.reserve(size);  // never reallocated: the blocks' addresses are Ceres' keys
     for (const auto& p : intrinsics) intrinsics_.push_back(append(p.data(), p.size()));
     for (const CameraSetup& c : problem.cameras)
       T_cam_rig_.push_back(append(normalized(c.T_cam_rig).data(), kPoseSize));
-    for (const Target& t : problem.targets) bow_.push_back(append(t.bow.data(), kBowSize));
+    for (const Target& t : problem.targets) {
+      bow_.emplace_back();
+      for (const Bow& b : t.bow) bow_.back().push_back(append(b.data(), kBowSize));
+    }
     for (const auto& p : problem.T_rig_target) {
       T_rig_target_.push_back(p ? std::optional<std::size_t>(append(normalized(*p).data(), kPoseSize)) : std::nullopt);
     }
@@ -44,7 +47,8 @@ class ParameterBlocks {
   double* intrinsics(int c) { return &values_[intrinsics_[c]]; }
   int intrinsics_size(int c) const { return sizes_[c]; }
   double* T_cam_rig(int c) { return &values_[T_cam_rig_[c]]; }
-  double* bow(std::size_t t) { return &values_[bow_[t]]; }
+  /// Target t's bow group g.
+  double* bow(std::size_t t, int g) { return &values_[bow_[t][g]]; }
   /// nullptr where the view has no pose.
   double* T_rig_target(int v) { return T_rig_target_[v] ? &values_[*T_rig_target_[v]] : nullptr; }
   bool has_pose(int v) const { return T_rig_target_[v].has_value(); }
@@ -60,7 +64,10 @@ class ParameterBlocks {
       s.T_rig_target.push_back(at ? std::optional<Pose>(normalized(Eigen::Map<const Pose>(&values_[*at])))
                                   : std::nullopt);
     }
-    for (std::size_t at : bow_) s.bow.push_back(Eigen::Map<const Bow>(&values_[at]));
+    for (const auto& groups : bow_) {
+      s.bow.emplace_back();
+      for (std::size_t at : groups) s.bow.back().push_back(Eigen::Map<const Bow>(&values_[at]));
+    }
   }
 
  private:
@@ -70,8 +77,15 @@ class ParameterBlocks {
     return at;
   }
 
+  static std::size_t num_bow_groups(const Problem& problem) {
+    std::size_t n = 0;
+    for (const Target& t : problem.targets) n += t.bow.size();
+    return n;
+  }
+
   std::vector<double> values_;
-  std::vector<std::size_t> intrinsics_, T_cam_rig_, bow_;
+  std::vector<std::size_t> intrinsics_, T_cam_rig_;
+  std::vector<std::vector<std::size_t>> bow_;  ///< per target, per bow group
   std::vector<std::optional<std::size_t>> T_rig_target_;
   std::vector<int> sizes_;
 };

@@ -93,7 +93,7 @@ Solution solve(const Problem& problem, const SolveOptions& options, const std::v
     const Target& target = problem.targets[o.target];
     const Eigen::Vector3d& X = target.points[o.point];
     const BowBasis B = target.basis(o.point);
-    double* bow = blocks.bow(o.target);
+    double* bow = blocks.bow(o.target, target.group(o.point));
     std::visit(
         [&](const auto& camera) {
           using Camera = std::decay_t<decltype(camera)>;
@@ -118,10 +118,13 @@ Solution solve(const Problem& problem, const SolveOptions& options, const std::v
   }
   for (std::size_t t = 0; t < num_targets; ++t) {
     if (!target_solved[t]) continue;
-    if (problem.targets[t].solve_bow) {
-      dof += kBowSize;
-    } else {
-      ceres_problem.SetParameterBlockConstant(blocks.bow(t));
+    for (int g = 0; g < problem.targets[t].num_bow_groups(); ++g) {
+      if (!ceres_problem.HasParameterBlock(blocks.bow(t, g))) continue;  // a group without used points
+      if (problem.targets[t].solve_bow) {
+        dof += kBowSize;
+      } else {
+        ceres_problem.SetParameterBlockConstant(blocks.bow(t, g));
+      }
     }
   }
   for (int c = 0; c < num_cameras; ++c) {
@@ -180,7 +183,7 @@ Solution solve(const Problem& problem, const SolveOptions& options, const std::v
   solution.covariance.assign(num_cameras, Covariance{});
   solution.extrinsics_covariance.assign(num_cameras, Covariance{});
   solution.extrinsics_covariance[0].message = "camera 0 defines the rig frame";
-  solution.bow_covariance.assign(num_targets, Covariance{});
+  solution.bow_covariance.resize(num_targets);
   const long redundancy = 2 * used - dof;
   // Why no covariance at all ("" when it is computed).
   std::string why_none;
@@ -198,9 +201,15 @@ Solution solve(const Problem& problem, const SolveOptions& options, const std::v
     if (c > 0) solution.extrinsics_covariance[c].message = why;
   }
   for (std::size_t t = 0; t < num_targets; ++t) {
-    solution.bow_covariance[t].message = !problem.targets[t].solve_bow ? "not computed: the target's bow is held"
-                                         : !target_solved[t] ? "not computed: the target has no used observations"
-                                                             : why_none;
+    for (int g = 0; g < problem.targets[t].num_bow_groups(); ++g) {
+      Covariance c;
+      c.message = !problem.targets[t].solve_bow ? "not computed: the target's bow is held"
+                  : !target_solved[t]           ? "not computed: the target has no used observations"
+                  : !ceres_problem.HasParameterBlock(blocks.bow(t, g))
+                      ? "not computed: the bow group has no used observations"
+                      : why_none;
+      solution.bow_covariance[t].push_back(c);
+    }
   }
   if (options.compute_covariance && summary.IsSolutionUsable() && redundancy > 0) {
     std::vector<detail::CovarianceBlock> wanted;
@@ -215,8 +224,11 @@ Solution solve(const Problem& problem, const SolveOptions& options, const std::v
     }
     for (std::size_t t = 0; t < num_targets; ++t) {
       if (!target_solved[t] || !problem.targets[t].solve_bow) continue;
-      wanted.push_back({blocks.bow(t), kBowSize});
-      into.push_back(&solution.bow_covariance[t]);
+      for (int g = 0; g < problem.targets[t].num_bow_groups(); ++g) {
+        if (!ceres_problem.HasParameterBlock(blocks.bow(t, g))) continue;
+        wanted.push_back({blocks.bow(t, g), kBowSize});
+        into.push_back(&solution.bow_covariance[t][g]);
+      }
     }
     const double sigma2 = 2.0 * summary.final_cost / static_cast<double>(redundancy);
     std::vector<Covariance> computed = detail::block_covariances(ceres_problem, wanted, sigma2, options.threads);

@@ -112,7 +112,23 @@ void check_problem(const Problem& problem, const SolveOptions& options, const st
     for (std::size_t i = 0; i < target.bow_basis.size(); ++i) {
       if (!target.bow_basis[i].allFinite()) fail(name + ".bow_basis[" + std::to_string(i) + "] is not finite");
     }
-    if (!target.bow.allFinite()) fail(name + ".bow is not finite");
+    if (target.bow.empty()) fail(name + ".bow: no bow group (one initial bow per group is needed)");
+    for (std::size_t g = 0; g < target.bow.size(); ++g) {
+      if (!target.bow[g].allFinite()) fail(name + ".bow[" + std::to_string(g) + "] is not finite");
+    }
+    if (target.bow_group.empty() && target.bow.size() != 1) {
+      fail(name + ".bow: " + std::to_string(target.bow.size()) + " groups' bows without a bow_group per point");
+    }
+    if (!target.bow_group.empty() && target.bow_group.size() != target.points.size()) {
+      fail(name + ".bow_group: " + std::to_string(target.bow_group.size()) + " entries for " +
+           std::to_string(target.points.size()) + " points (one per point, or none)");
+    }
+    for (std::size_t i = 0; i < target.bow_group.size(); ++i) {
+      if (target.bow_group[i] < 0 || target.bow_group[i] >= target.num_bow_groups()) {
+        fail(name + ".bow_group[" + std::to_string(i) + "] = " + std::to_string(target.bow_group[i]) +
+             " is not a group in [0, " + std::to_string(target.num_bow_groups()) + ")");
+      }
+    }
     if (target.solve_bow && target.bow_basis.empty()) fail(name + ".solve_bow: a target without a bow_basis");
   }
   if (static_cast<int>(problem.T_rig_target.size()) != problem.num_views()) {

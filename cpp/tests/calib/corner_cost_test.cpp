@@ -101,6 +101,24 @@ struct IndependentResidual {
   }
 };
 
+/// r = f(T (X + B b_g)) - p of a point of bow group g in {0, 1} of a
+/// two-board target, with the intrinsics held: the bow of the other group
+/// does not move it.
+template <typename Camera>
+struct IndependentTwoGroupResidual {
+  std::vector<double> params;
+  Eigen::Vector3d X;
+  Eigen::Vector2d observed;
+  BowBasis B;
+  int group = 0;
+
+  template <typename T>
+  bool operator()(const T* pose, const T* bow0, const T* bow1, T* r) const {
+    return project_residual<Camera>(constant_params<T>(params).data(),
+                                    eigen_transform(pose, bent(X, B, group == 0 ? bow0 : bow1)), observed, r);
+  }
+};
+
 /// r = f(T_cam_rig T_rig_target (X + B b)) - p with the intrinsics held.
 template <typename Camera>
 struct IndependentRigResidual {
@@ -224,6 +242,50 @@ TYPED_TEST(CornerCostTest, JacobiansMatchAutomaticDifferentiation) {
           << "d r / d bow at frame " << o.frame << " point " << o.point;
     }
   }
+}
+
+// Two boards of a cube corner, each bowing on its own along its own normal
+// (a basis with x, y and z rows): a corner's cost takes its board's bow block,
+// and its Jacobian against that block is the autodiff one of the two-group
+// residual, whose derivative against the other board's bow is zero.
+TYPED_TEST(CornerCostTest, BowJacobianOfTwoGroupsMatchesAutomaticDifferentiation) {
+  using Camera = TypeParam;
+  const Camera truth(to_params<Camera>(this->camera_.truth));
+  const SyntheticViews views = make_views(truth, this->camera_.width, this->camera_.height, 3, 8, 0.5, cube_corner());
+  const Bow bows[2] = {Bow(0.002, -0.0015), Bow(-0.001, 0.0025)};
+  const std::vector<Pose> poses = perturbed(views.poses, 9);
+  int checked[2] = {0, 0};
+  for (const auto& o : views.observations) {
+    const int g = views.target.bow_group[o.point];
+    if (g > 1) continue;
+    const Eigen::Vector3d& X = views.target.points[o.point];
+    const BowBasis& B = views.target.bow_basis[o.point];
+    const CornerCost<Camera> analytic(X, o.uv, B);
+    const ceres::AutoDiffCostFunction<IndependentTwoGroupResidual<Camera>, 2, kPoseSize, kBowSize, kBowSize> reference(
+        new IndependentTwoGroupResidual<Camera>{this->camera_.start, X, o.uv, B, g});
+    const double* parameters[] = {this->camera_.start.data(), poses[o.frame].data(), bows[g].data()};
+    const double* reference_parameters[] = {poses[o.frame].data(), bows[0].data(), bows[1].data()};
+    Eigen::Vector2d r_a, r_j;
+    Eigen::Matrix<double, 2, kBowSize, Eigen::RowMajor> db_a, db0_j, db1_j;
+    Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor> dq_j;
+    double* jac_a[] = {nullptr, nullptr, db_a.data()};
+    double* jac_j[] = {dq_j.data(), db0_j.data(), db1_j.data()};
+    if (!analytic.Evaluate(parameters, r_a.data(), jac_a)) continue;
+    ASSERT_TRUE(reference.Evaluate(reference_parameters, r_j.data(), jac_j));
+    const auto& own = g == 0 ? db0_j : db1_j;
+    const auto& other = g == 0 ? db1_j : db0_j;
+    EXPECT_LT((r_a - r_j).norm(), kResidualTolerancePx);
+    // A corner of the board (on two of its edges) has B = 0; every other one moves with its bow.
+    if (!B.isZero()) {
+      EXPECT_GT(own.cwiseAbs().maxCoeff(), 0.0) << "board " << g << " point " << o.point;
+    }
+    EXPECT_LE((db_a - own).cwiseAbs().maxCoeff(), kJacobianTolerance * dq_j.cwiseAbs().maxCoeff())
+        << "d r / d bow of board " << g << " at frame " << o.frame << " point " << o.point;
+    EXPECT_EQ(other.cwiseAbs().maxCoeff(), 0.0);
+    ++checked[g];
+  }
+  EXPECT_GT(checked[0], 0);
+  EXPECT_GT(checked[1], 0);
 }
 
 TYPED_TEST(CornerCostTest, ACornerBehindTheCameraFailsTheEvaluation) {

@@ -61,10 +61,50 @@ TYPED_TEST(SolveRecoveryTest, ExactCornersOfABowedBoardGiveTheTruthAndTheBow) {
         << Camera::kParamNames[i];
   }
   ASSERT_EQ(r.bow.size(), 1u);
-  EXPECT_LT((r.bow[0] - bow).norm(), 1e-8) << r.bow[0].transpose();
+  ASSERT_EQ(r.bow[0].size(), 1u);
+  EXPECT_LT((r.bow[0][0] - bow).norm(), 1e-8) << r.bow[0][0].transpose();
   EXPECT_LT(rms(r), kExactRmsPx);
-  ASSERT_TRUE(r.bow_covariance[0].matrix.has_value()) << r.bow_covariance[0].message;
-  EXPECT_EQ(r.bow_covariance[0].matrix->rows(), conica::calib::kBowSize);
+  ASSERT_TRUE(r.bow_covariance[0][0].matrix.has_value()) << r.bow_covariance[0][0].message;
+  EXPECT_EQ(r.bow_covariance[0][0].matrix->rows(), conica::calib::kBowSize);
+}
+
+// A cube corner of three boards that bow differently (1.5 mm to -1.2 mm on
+// 160 x 120 mm boards): its exact corners, solved from flat, give the camera
+// and each board's bow.
+TYPED_TEST(SolveRecoveryTest, ExactCornersOfACubeCornerGiveTheTruthAndEachBoardsBow) {
+  using Camera = TypeParam;
+  const CalibCamera cam = CameraFor<Camera>::get();
+  const Camera truth(to_params<Camera>(cam.truth));
+  SyntheticViews views = make_views(truth, cam.width, cam.height, kFrames, 25, 0.0, cube_corner());
+  const std::vector<conica::calib::Bow> bows = {conica::calib::Bow(0.0015, -0.001), conica::calib::Bow(-0.0012, 0.0008),
+                                                conica::calib::Bow(0.0005, 0.0011)};
+  std::vector<conica::calib::Observation> bent;
+  for (conica::calib::Observation o : views.observations) {
+    const Eigen::Vector3d X = views.target.point(o.point, bows);
+    if (truth.project(conica::transform_point(views.poses[o.frame], X), o.uv)) bent.push_back(o);
+  }
+  views.observations = bent;
+  Problem problem =
+      single_camera_problem(typed_camera<Camera>(cam.start), cam.fixed, views, perturbed(views.poses, 26));
+  problem.targets[0].solve_bow = true;
+  SolveOptions options;
+  options.loss = Loss::kNone;
+  const Solution r = conica::calib::solve(problem, options);
+  ASSERT_TRUE(r.converged) << r.message;
+  const std::vector<double> params = params_of(r.cameras[0]);
+  for (int i = 0; i < Camera::kNumParams; ++i) {
+    EXPECT_NEAR(params[i], cam.truth[i],
+                cam.truth[i] == 0 ? kParamRelTolerance : kParamRelTolerance * std::abs(cam.truth[i]))
+        << Camera::kParamNames[i];
+  }
+  ASSERT_EQ(r.bow.size(), 1u);
+  ASSERT_EQ(r.bow[0].size(), 3u);
+  for (int g = 0; g < 3; ++g) {
+    EXPECT_LT((r.bow[0][g] - bows[g]).norm(), 1e-8) << "board " << g << ": " << r.bow[0][g].transpose();
+    ASSERT_TRUE(r.bow_covariance[0][g].matrix.has_value()) << r.bow_covariance[0][g].message;
+    EXPECT_EQ(r.bow_covariance[0][g].matrix->rows(), conica::calib::kBowSize);
+  }
+  EXPECT_LT(rms(r), kExactRmsPx);
 }
 
 // The same corners with the bow held (a rigid target) fit worse: the bow is
@@ -84,8 +124,8 @@ TYPED_TEST(SolveRecoveryTest, ARigidTargetCannotFitABowedBoard) {
   SolveOptions options;
   options.loss = Loss::kNone;
   const Solution r = conica::calib::solve(problem, options);
-  EXPECT_EQ(r.bow[0], conica::calib::Bow::Zero());
-  EXPECT_FALSE(r.bow_covariance[0].matrix.has_value());
+  EXPECT_EQ(r.bow[0][0], conica::calib::Bow::Zero());
+  EXPECT_FALSE(r.bow_covariance[0][0].matrix.has_value());
   EXPECT_GT(rms(r), 100 * kExactRmsPx);
 }
 

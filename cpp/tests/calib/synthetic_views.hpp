@@ -55,6 +55,36 @@ inline std::vector<conica::calib::BowBasis> parabolic_basis(const std::vector<Ei
   return basis;
 }
 
+/// A cube corner of three cols x rows boards, `square` apart, in the planes
+/// z = 0, y = 0 and x = 0 of the cube's frame (board k's point (x, y, 0) at
+/// R_k (x, y, 0), R_0 = I, R_1 = Rx(90 deg), R_2 = Ry(-90 deg)), the cube turned
+/// so that its inner diagonal -(1, 1, 1) is the target's +z (the camera sees
+/// all three faces). bow_basis: each board's parabolic basis over its own
+/// span along its own normal, R e_z [1 - xr^2, 1 - yr^2]; bow_group: the
+/// board of each point; three bow groups.
+inline Target cube_corner(int cols = 5, int rows = 4, double square = 0.04) {
+  const double kHalfPi = 1.57079632679489661923;
+  const Eigen::Quaterniond turn =
+      Eigen::Quaterniond::FromTwoVectors(-Eigen::Vector3d::Ones(), Eigen::Vector3d::UnitZ());
+  const Eigen::Matrix3d R[3] = {Eigen::Matrix3d::Identity(),
+                                Eigen::AngleAxisd(kHalfPi, Eigen::Vector3d::UnitX()).toRotationMatrix(),
+                                Eigen::AngleAxisd(-kHalfPi, Eigen::Vector3d::UnitY()).toRotationMatrix()};
+  const Target board = checkerboard(cols, rows, square);
+  const std::vector<conica::calib::BowBasis> basis = parabolic_basis(board.points);
+  Target t;
+  for (int k = 0; k < 3; ++k) {
+    // One square off the cube's edges, so that the boards do not share corners.
+    const Eigen::Vector3d offset(square, square, 0.0);
+    for (std::size_t i = 0; i < board.points.size(); ++i) {
+      t.points.push_back(turn * (R[k] * (board.points[i] + offset)));
+      t.bow_basis.push_back(turn.toRotationMatrix() * R[k] * basis[i]);
+      t.bow_group.push_back(k);
+    }
+  }
+  t.bow.assign(3, conica::calib::Bow::Zero());
+  return t;
+}
+
 /// One seeded attempt at a pose T_cam_target: the target's centre on the ray
 /// of a random pixel, at a distance where the target spans about a third of
 /// the image width, tilted up to 45 degrees and turned up to +-15 degrees
@@ -110,13 +140,13 @@ struct SyntheticViews {
   std::vector<Observation> observations;
 };
 
-/// True observations of the board from `num_frames` poses (board_pose_attempt);
+/// True observations of the board (or `target`) from `num_frames` poses (board_pose_attempt);
 /// a pose is kept only if every corner is observed (observe).
 template <typename Camera>
 SyntheticViews make_views(const Camera& camera, int width, int height, int num_frames, unsigned seed,
-                          double noise_px = 0.0) {
+                          double noise_px = 0.0, const Target& target = checkerboard()) {
   SyntheticViews views;
-  views.target = checkerboard();
+  views.target = target;
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, 1.0);
   for (int attempt = 0; static_cast<int>(views.poses.size()) < num_frames; ++attempt) {

@@ -8,7 +8,8 @@
 // T_c_rig its extrinsics (camera 0 defines the rig frame: identity, held
 // fixed), T_rig_t(j) the pose of target t in frame j (one "view"), and rho the
 // robust loss; X_t,i(b_t) is the target's point i bent by the target's bow b_t
-// (Target below; b_t = 0 for a rigid target). A single camera and one checkerboard is the smallest case: one
+// (Target below; one bow b_t,g per bow group g of
+// the target, a board of it; b = 0 for a rigid target). A single camera and one checkerboard is the smallest case: one
 // camera, one target, T_rig_target = T_cam_board per frame.
 //
 // Poses are conica::Pose (transforms.hpp: qw qx qy qz tx ty tz,
@@ -34,25 +35,35 @@ using BowBasis = Eigen::Matrix<double, 3, kBowSize>;
 /// A set of known 3-D points in the target's frame (a planar board, several
 /// boards with known relative poses, ...); a point's id is its index.
 ///
-/// A target may bow: point i is then points[i] + bow_basis[i] * b, linear in
-/// the target's bow b (kBowSize values in the target's units), which is solved
-/// with everything else when solve_bow is set. For a planar board of corners
-/// spanning x in [x0, x1] and y in [y0, y1] (mrcal's calobject_warp),
+/// A target may bow: point i is then points[i] + bow_basis[i] * b_g(i), linear
+/// in the bow b_g of the point's bow group g(i) (kBowSize values in the
+/// target's units), which is solved with everything else when solve_bow is
+/// set. A planar board is one group; a target of several boards has one group
+/// per board, each bowing on its own (bow_group[i] = the board of point i).
+/// For a planar board of corners spanning x in [x0, x1] and y in [y0, y1]
+/// (mrcal's calobject_warp),
 ///
 ///   B_i = e_z [1 - xr_i^2, 1 - yr_i^2],   xr = (2 x - x0 - x1) / (x1 - x0), yr likewise:
 ///
 /// b_x and b_y are the heights of the board's middle above its edges, along
-/// its normal. conica.calib.bow computes the basis; an empty basis is a rigid target.
+/// its normal. conica.bow computes the basis; an empty basis is a rigid target.
 struct Target {
   std::vector<Eigen::Vector3d> points;
-  std::vector<BowBasis> bow_basis;  ///< per point, or empty: the target does not bow
-  Bow bow = Bow::Zero();            ///< the initial bow
-  bool solve_bow = false;           ///< solve the bow (needs a basis); else it is held
+  std::vector<BowBasis> bow_basis;    ///< per point, or empty: the target does not bow
+  std::vector<int> bow_group;         ///< per point its bow group in [0, bow.size()), or empty: all in group 0
+  std::vector<Bow> bow{Bow::Zero()};  ///< per bow group: its initial bow
+  bool solve_bow = false;             ///< solve the bows (needs a basis); else they are held
 
-  /// Point i of the target bent by `b`.
-  Eigen::Vector3d point(int i, const Bow& b) const {
-    return bow_basis.empty() ? points[i] : Eigen::Vector3d(points[i] + bow_basis[i] * b);
+  /// The number of bow groups (one bow each).
+  int num_bow_groups() const { return static_cast<int>(bow.size()); }
+  /// The bow group of point i.
+  int group(int i) const { return bow_group.empty() ? 0 : bow_group[i]; }
+  /// Point i of the target bent by the bows `b` (one per group).
+  Eigen::Vector3d point(int i, const std::vector<Bow>& b) const {
+    return bow_basis.empty() ? points[i] : Eigen::Vector3d(points[i] + bow_basis[i] * b[group(i)]);
   }
+  /// Point i of a target of one bow group bent by `b`.
+  Eigen::Vector3d point(int i, const Bow& b) const { return point(i, std::vector<Bow>{b}); }
   /// The basis of point i (zero for a rigid target).
   BowBasis basis(int i) const { return bow_basis.empty() ? BowBasis::Zero() : bow_basis[i]; }
 };

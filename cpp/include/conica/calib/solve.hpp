@@ -3,8 +3,8 @@
 // fit built on it.
 //
 // solve(): one Ceres solve of every camera's free intrinsics, the extrinsics
-// of cameras 1.., every posed view and the bow of each target that solves
-// it (problem.hpp), from the observations in `use`:
+// of cameras 1.., every posed view and the bow of each bow group (board) of
+// each target that solves it (problem.hpp), from the observations in `use`:
 //   * one residual block per observation (corner_cost.hpp), analytic
 //     Jacobians, Ceres' Huber or Cauchy loss on each;
 //   * poses on SO(3) x R^3 (QuaternionManifold x EuclideanManifold<3>),
@@ -89,9 +89,10 @@ struct Solution {
   /// Ceres' QuaternionManifold) in radians, then the translation in the
   /// target's units. None for camera 0, which defines the rig frame.
   std::vector<Covariance> extrinsics_covariance;
-  std::vector<Bow> bow;                    ///< per target: its bow (the initial one where held)
-  std::vector<Covariance> bow_covariance;  ///< per target: kBowSize x kBowSize, where solved
-  double initial_cost = 0.0;               ///< 1/2 sum rho(|r|^2), Ceres' convention
+  std::vector<std::vector<Bow>> bow;  ///< per target, per bow group: its bow (the initial one where held)
+  /// Per target, per bow group: kBowSize x kBowSize, where solved.
+  std::vector<std::vector<Covariance>> bow_covariance;
+  double initial_cost = 0.0;  ///< 1/2 sum rho(|r|^2), Ceres' convention
   double final_cost = 0.0;
   int iterations = 0;
   bool converged = false;  ///< Ceres terminated with CONVERGENCE
