@@ -7,7 +7,8 @@ The method is mrcal's *mean-frames* propagation (docs/calibration.md,
    rotation increment w and a translation increment dt of T_cam_board)``,
    poses perturbed on the left: ``R' = exp(w) R``, ``t' = t + dt``.
    :func:`joint_covariance` builds the Jacobian ``J`` of every inlier
-   residual with respect to ``b`` (and to the board's bow where it was
+   residual with respect to ``b`` (and to the board's bow, each board's of a
+   multi-board target, where it was
    solved, then marginalised out) from the model's batch Jacobians
    (``CameraModel.project(..., jacobians=True)``) and returns
    ``Var(b) = sigma^2 (J^T J)^-1`` with ``sigma^2 = sum r^2 / (2 M - n)`` over
@@ -39,7 +40,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from .bow import BOW_SIZE, bow_basis
+from .bow import solved_basis
 from .calib.result import CalibrationResult
 from .diff import diff_grid
 from .errors import CalibrationError
@@ -94,8 +95,8 @@ def joint_covariance(result: CalibrationResult) -> JointCovariance:
     X_board = result.board_points()[ids]
     poses = np.array([result.poses[f] for f in frames])
     free = np.array([i for i, n in enumerate(camera.param_names) if n not in result.fixed], dtype=np.intp)
-    basis = None if result.bow is None else bow_basis(result.board.points)
-    w = 0 if basis is None else BOW_SIZE
+    basis = None if result.bow is None else solved_basis(result.board, result.bow)
+    w = 0 if basis is None else basis.shape[2]  # 2 per bowing board
     k, F, M = free.size, len(frames), frame.size
     n = k + w + POSE_DOF * F
     if 2 * M <= n:
@@ -131,7 +132,7 @@ def joint_covariance(result: CalibrationResult) -> JointCovariance:
         raise CalibrationError("the calibration's J^T J is singular: some parameter is not observed") from None
     L_inv = np.linalg.solve(L, np.eye(n))
     covariance = sigma2 * (L_inv.T @ L_inv)
-    # The bow does not move a projection: marginalised out (its rows and columns dropped).
+    # The bows do not move a projection: marginalised out (their rows and columns dropped).
     keep = np.r_[0:free.size, free.size + w:n]
     return JointCovariance(camera=camera, free=free, frames=frames, poses=poses,
                            covariance=covariance[np.ix_(keep, keep)], sigma_px=float(np.sqrt(sigma2)), corners=M)

@@ -23,6 +23,7 @@ from conica.cli import main
 from conica.errors import TargetError
 from conica.models import MODELS
 from conica.multiboard import MultiBoard
+from conica.synth import render_dataset
 from conica.synth.render import seen_points
 from conica.tag_boards import Charuco
 from conica.targets import Checkerboard
@@ -123,3 +124,40 @@ def test_boards_that_cannot_be_told_apart_are_refused(tmp_path, second, problem)
     image.write_bytes(b"")
     with pytest.raises(TargetError, match=problem):
         extract_corners([image], target, use_cache=False, quiet=True, log=lambda m: None)
+
+
+#: Issue 15: "Renders with a bow of 0.5 mm: recovered to within 0.02 mm, and the
+#: projection error against the true lens as without a bow"; a bow per board (b_x, b_y), metres.
+BOARD_BOWS = np.array([[0.0005, -0.0003], [-0.0004, 0.0005], [0.0003, 0.0003]])
+
+
+def test_a_cube_corner_whose_boards_bow_calibrates_to_each_bow(tmp_path):
+    """The render above with each board bent by its own bow (render_dataset's
+    (K, 2)), at 2 x 2 sub-pixels (the bent boards' ray steps made the 3 x 3
+    render take 320 s on 2 loaded cores): every board's bow recovered to
+    0.02 mm, and the lens to the same 0.05 px as the flat cube corner above.
+    Measured at 3 x 3: bows within 0.009 mm (+- 0.005 to 0.009 mm), the
+    lens 0.014 px RMS from the truth at the detected corners."""
+    target = cube_corner()
+    truth = render_dataset("fisheye185", tmp_path / "views", frames=12, board=target, partial=True, bow=BOARD_BOWS,
+                           supersample=2)
+    np.testing.assert_array_equal(truth.bow, BOARD_BOWS)
+    written = json.loads((tmp_path / "views" / "truth.json").read_text())
+    np.testing.assert_array_equal(written["board_bow_m"], BOARD_BOWS)
+    (tmp_path / "cube.yaml").write_text(yaml.safe_dump(target.to_dict()))
+    rc, printed = _run(["calibrate", str(tmp_path / "views"), "--target", str(tmp_path / "cube.yaml"), "--out",
+                        str(tmp_path / "calib"), "--quiet", "--no-cross-validate"])
+    assert rc == 0
+    assert "board 2 (" in printed
+    block = yaml.safe_load((tmp_path / "calib" / "camera.yaml").read_text())["calibration"]
+    bows = np.array([[b["b_x_m"], b["b_y_m"]] for b in block["board_bow"]])
+    assert np.abs(bows - BOARD_BOWS).max() < 0.02e-3, bows
+
+    camera = load(tmp_path / "calib" / "camera.yaml")
+    doc = json.loads((tmp_path / "calib" / "corners.json").read_text())
+    true_px = {f.image: f.corners_px for f in truth.frames}
+    uv = np.concatenate([true_px[f["image"].rsplit("/", 1)[-1]][np.array(f["ids"])] for f in doc["frames"]])
+    rays, ok = truth.camera.unproject(uv)
+    projected, valid = camera.project(rays[ok])
+    rms = float(np.sqrt(np.mean(np.sum((projected[valid] - uv[ok][valid]) ** 2, axis=1))))
+    assert valid.all() and rms <= 0.05, rms

@@ -48,7 +48,7 @@ from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Uni
 
 import numpy as np
 
-from ..bow import can_bow
+from ..bow import target_can_bow
 from ..covered import covered_mask
 from ..diff import diff_grid, diff_statistics, projection_diff
 from ..errors import CalibrationError, InputError
@@ -124,7 +124,8 @@ def calibrate_observations(obs: Observations, model: str = "eucm", *, fixed: Fix
                            log: Callable[[str], None] = warn_to_stderr) -> CalibrationResult:
     """Calibrates ``model`` from corner observations (steps 1-3 of the
     module text). ``seeds`` shares the EUCM fits with other calls on the same
-    ``obs``; ``bow`` solves a planar board's bow (:mod:`conica.bow`)."""
+    ``obs``; ``bow`` solves the board's bow (each board's on a multi-board
+    target, :mod:`conica.bow`)."""
     model_class(model)
     fixed_names = fixed_parameters(model, fixed, model)
     obs = _usable(obs, log)
@@ -136,11 +137,12 @@ def calibrate_observations(obs: Observations, model: str = "eucm", *, fixed: Fix
                                + (f" (skipped: {_first(obs.skipped)})" if obs.skipped else ""))
     fixed_eucm = fixed_parameters("eucm", fixed, model)
     if seeds is None or seeds.obs is not obs or seeds.fixed_eucm != fixed_eucm or \
-            seeds.bow != (bow and can_bow(obs.board.points)):
+            seeds.bow != (bow and target_can_bow(obs.board)):
         seeds = Seeds(obs, fixed_eucm, bow=bow)
     fit = model_fit(model, seeds, range(len(obs.frames)), fixed_names)
     result = _result(obs, model, fit, fixed_names, frames_total)
-    result.bow_held = seeds.get(range(len(obs.frames))).bow_held
+    seed = seeds.get(range(len(obs.frames)))
+    result.bow_held, result.boards_held = seed.bow_held, dict(seed.boards_held)
     if fit.bow is not None:
         result.bow_effect = _bow_effect(fit, obs, fixed_names + tuple(fit.held))
     if model not in CLOSED_FORM_MODELS:
@@ -312,8 +314,8 @@ def calibrate(inputs: Union[Observations, Sequence[PathLike]], board: Optional[C
         (the default): for AprilGrid and ChArUco targets, whose detector
         leaves the tags it cannot decode near a fisheye's rim, and skipped
         with a message when the first calibration fails
-    bow : solve a planar board's out-of-plane bow with everything else, where
-        the views determine it (:mod:`conica.bow`; ``result.bow``,
+    bow : solve the board's out-of-plane bow (each board's, on a multi-board
+        target) with everything else, where the views determine it (:mod:`conica.bow`; ``result.bow``,
         ``result.bow_effect``); False: the board is taken as flat
     cross_validate : ``"halves"``, a group file, ``"auto"`` (the default) or
         None (module text, step 5): ``result.cross_validation``, written as

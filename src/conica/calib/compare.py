@@ -37,6 +37,7 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from ..bow import bow_list, bow_rows
 from ..errors import CalibrationError
 from ..models import MODELS, model_class
 from .fit import Fit, fit_poses
@@ -110,7 +111,7 @@ def _row(model: str, fit: Union[Fit, CalibrationError], held: Tuple[str, ...], c
             "sigma_px": list(sigma_px),
             "rms_px": rms_px,
             "solve_s": fit.solve_s, "params": fit.camera.params_dict(),
-            **({} if fit.bow is None else {"bow_m": [float(b) for b in fit.bow]})}
+            **({} if fit.bow is None else {"bow_m": bow_list(fit.bow)})}
 
 
 def compare_models(obs: Observations, models: Sequence[str], folds: int = DEFAULT_FOLDS, fixed: Fixed = None, *,
@@ -198,7 +199,10 @@ def comparison_table(rows: List[Dict[str, object]]) -> str:
         return format(x, fmt) if x is not None else "-"
 
     def bow(r):
-        return "  ({:.3f}, {:.3f})".format(*(1e3 * np.asarray(r["bow_m"]))) if "bow_m" in r else ""
+        if "bow_m" not in r:
+            return ""
+        rows = bow_rows(np.array(r["bow_m"], dtype=np.float64))  # a board held flat: None, read as NaN
+        return "  " + " ".join("({:.3f}, {:.3f})".format(*(1e3 * row)) for row in rows)
 
     bows = any("bow_m" in r for r in rows)
     lines = ["model    n  corners  sigma_x  sigma_y   rms_px  cv_rms_px  cv_median_px  cv_invalid  solve_s"

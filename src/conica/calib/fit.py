@@ -17,9 +17,10 @@ view per frame, keys ``(camera, frame, target, point)``; poses as rows
 with no pose.
 
 A fit's ``bow`` argument is the board's bow (:mod:`conica.bow`): None
-for a rigid board, else ``(b_x, b_y)``, the start of a bow solved with
-everything else (held there by :func:`fit_poses`). A board that cannot bow
-(not planar) is always rigid.
+for a rigid board, else ``(b_x, b_y)`` (``(K, 2)``, one row per board, for
+a multi-board target; a NaN row holds that board flat), the start of a bow
+solved with everything else (held there by :func:`fit_poses`). A target
+that cannot bow is always rigid.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ from typing import Dict, List, Optional, Sequence
 import numpy as np
 
 from .. import _core
-from ..bow import BOW_SIZE, bow_basis
+from ..bow import BOW_SIZE, bow_groups, bow_rows, is_multiboard, target_basis
 from ..errors import CalibrationError
 from ..models import CameraModel
 from ..transforms import POSE_SIZE
@@ -59,10 +60,14 @@ class Fit:
     covariance_message: str
     #: parameters held at their start because the views do not determine them, with why (seeds.observable_fit)
     held: Dict[str, str] = field(default_factory=dict)
-    bow: Optional[np.ndarray] = None  #: (2,) the board's solved bow b_x, b_y; None for a rigid board
-    bow_covariance: Optional[np.ndarray] = None  #: (2, 2), or None
-    #: why the board was solved rigid where it could bow (seeds.Seeds), "" otherwise
+    #: (2,) the board's solved bow b_x, b_y, (K, 2) a multi-board target's (NaN: a board held flat);
+    #: None for a rigid board
+    bow: Optional[np.ndarray] = None
+    bow_covariance: Optional[np.ndarray] = None  #: (2, 2), (K, 2, 2), or None
+    #: why the board (or which boards) was solved rigid where it could bow (seeds.Seeds), "" otherwise
     bow_held: str = ""
+    #: per board held flat on a multi-board target, why (seeds.Seeds)
+    boards_held: Dict[int, str] = field(default_factory=dict)
 
     @property
     def frames_used(self) -> np.ndarray:
@@ -79,23 +84,55 @@ def _problem(camera: CameraModel, fixed: Sequence[str], obs: Observations, poses
                    targets=[np.ascontiguousarray(obs.board.points)], num_frames=len(obs.frames), keys=keys,
                    uv=np.ascontiguousarray(uv),
                    T_rig_target=np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, POSE_SIZE))
-    basis = None if bow is None else bow_basis(obs.board.points)
-    if basis is not None:
-        problem.update(bow_basis=[np.ascontiguousarray(basis)], solve_bow=solve_bow,
-                       bow=np.asarray(bow, dtype=np.float64).reshape(1, BOW_SIZE))
+    problem.update(bow_arguments(obs.board, bow, solve_bow))
     return problem
+
+
+def bow_arguments(target, bow: Optional[np.ndarray], solve_bow: bool = True) -> dict:
+    """The solver's arguments for the bow ``bow`` of ``target`` (the module
+    text; {} for a rigid one): its basis, one bow group per bowing board
+    (a board held flat, a NaN row, gets a zero basis, and its points join
+    group 0, which they then do not move) and the start."""
+    basis = None if bow is None else target_basis(target)
+    if basis is None:
+        return {}
+    rows = bow_rows(bow)
+    bowing = ~np.isnan(rows).any(axis=1)
+    board = bow_groups(target)
+    board = np.zeros(len(basis), dtype=np.int64) if board is None else board
+    group = (np.cumsum(bowing) - 1)[board]
+    group[~bowing[board]] = 0
+    basis = np.where(bowing[board][:, None, None], basis, 0.0)
+    out = dict(bow_basis=[np.ascontiguousarray(basis)], solve_bow=solve_bow, bow=np.ascontiguousarray(rows[bowing]))
+    if is_multiboard(target):
+        out["bow_group"] = [np.ascontiguousarray(group, dtype=np.int32)]
+    return out
 
 
 def _camera(out: dict, like: CameraModel) -> CameraModel:
     return type(like).from_params(np.asarray(out["cameras"][0].params), size=like.size)
 
 
-def _bow(out: dict, problem: dict) -> dict:
-    """The Fit fields of the solved bow (none for a rigid board)."""
+def solved_bow(out: dict, problem: dict, bow: Optional[np.ndarray]) -> dict:
+    """The Fit fields of the bow solved from the start ``bow`` by the solve
+    of ``problem`` (none for a rigid board): ``(2,)`` and ``(2, 2)`` for a
+    planar board, ``(K, 2)`` and ``(K, 2, 2)`` for K boards, NaN for a board
+    held flat; the covariance None where the solve computed none, NaN for a
+    board it has none of."""
     if "bow_basis" not in problem:
         return {}
-    cov = out["bow_covariance"][0]
-    return dict(bow=np.asarray(out["bow"][0]), bow_covariance=None if cov is None else np.asarray(cov))
+    bowing = ~np.isnan(bow_rows(bow)).any(axis=1)
+    bow = np.full((len(bowing), BOW_SIZE), np.nan)
+    bow[bowing] = np.asarray(out["bow"])
+    computed = out["bow_covariance"]
+    cov = None
+    if any(c is not None for c in computed):  # NaN for a board none of whose corners was used
+        cov = np.full((len(bowing), BOW_SIZE, BOW_SIZE), np.nan)
+        cov[np.flatnonzero(bowing)[[c is not None for c in computed]]] = [c for c in computed if c is not None]
+    if "bow_group" not in problem:  # a planar board: one bow
+        return dict(bow=bow[0], bow_covariance=None if cov is None else cov[0])
+    return dict(bow=bow, bow_covariance=cov)
+
 
 
 def robust_fit(camera: CameraModel, poses: np.ndarray, obs: Observations, *, fixed: Sequence[str] = (),
@@ -117,7 +154,7 @@ def robust_fit(camera: CameraModel, poses: np.ndarray, obs: Observations, *, fix
                rounds=int(out["rounds"]), solve_s=float(out["solve_s"]), converged=bool(out["converged"]),
                message=str(out["message"]), iterations=int(out["iterations"]),
                covariance=None if cov is None else np.asarray(cov),
-               covariance_message=str(out["covariance_message"][0]), **_bow(out, problem))
+               covariance_message=str(out["covariance_message"][0]), **solved_bow(out, problem, bow))
 
 
 def least_squares(camera: CameraModel, poses: np.ndarray, obs: Observations, use: np.ndarray, like: Fit, *,
@@ -135,7 +172,7 @@ def least_squares(camera: CameraModel, poses: np.ndarray, obs: Observations, use
                threshold_px=like.threshold_px, rounds=0, solve_s=float(out["solve_s"]),
                converged=bool(out["converged"]), message=str(out["message"]), iterations=int(out["iterations"]),
                covariance=None if cov is None else np.asarray(cov),
-               covariance_message=str(out["covariance_message"][0]), **_bow(out, problem))
+               covariance_message=str(out["covariance_message"][0]), **solved_bow(out, problem, bow))
 
 
 def fit_poses(camera: CameraModel, poses: np.ndarray, obs: Observations, use: np.ndarray,

@@ -37,9 +37,11 @@ import os
 from pathlib import Path
 from typing import Callable, Sequence, Union
 
+import numpy as np
+
 from .. import __version__
 from ..atomic import replaced_folder, write_text_atomic
-from ..bow import bow_mapping, bow_text
+from ..bow import is_multiboard, target_bow_mapping, target_bow_text
 from ..camera_file import save
 from ..correction_field import CLOSED_FORM_FILE, closed_form_line, field_text, is_control_value
 from ..errors import ConicaError, OutputError, OutputExistsError
@@ -114,6 +116,8 @@ def calibration_block(result: CalibrationResult, run: str) -> dict:
     bow = bow_block(result)
     if bow:
         block["board_bow"] = bow
+    if isinstance(bow, list) and result.bow_effect is not None:  # the effect of every board's bow together
+        block["board_bow_projection_change_px"] = _effect(result.bow_effect)
     if result.choice is not None:
         block["model_choice"] = str(result.choice["why"])
     if result.closed_form_difference is not None:
@@ -122,23 +126,34 @@ def calibration_block(result: CalibrationResult, run: str) -> dict:
     return block
 
 
-def bow_block(result: CalibrationResult) -> dict:
+def bow_block(result: CalibrationResult):
     """camera.yaml's ``board_bow``: the solved bow in metres with its
     standard deviation and its effect on the projection, or why the board
-    was held flat; empty for a board that cannot bow or was not asked to."""
+    was held flat; empty for a board that cannot bow or was not asked to.
+    For a multi-board target a list of such mappings, one per board with its
+    index and name (:func:`conica.bow.target_bow_mapping`); their joint effect
+    is ``board_bow_projection_change_px`` beside it."""
+    if result.bow is None and result.boards_held and is_multiboard(result.board):
+        return target_bow_mapping(result.board, np.full((len(result.board.boards), 2), np.nan), None,
+                                  result.boards_held)
     if result.bow is None:
         return {"held": result.bow_held} if result.bow_held else {}
-    out = bow_mapping(result.bow, result.bow_covariance)
-    if result.bow_effect is not None:
-        out["projection_change_px"] = {k: round(float(v), 6) for k, v in result.bow_effect.items()}
+    out = target_bow_mapping(result.board, result.bow, result.bow_covariance, result.boards_held)
+    if isinstance(out, dict) and result.bow_effect is not None:
+        out["projection_change_px"] = _effect(result.bow_effect)
     return out
+
+
+def _effect(effect: dict) -> dict:
+    """The bow's effect on the projection as plain YAML numbers."""
+    return {k: round(float(v), 6) for k, v in effect.items()}
 
 
 def bow_line(result: CalibrationResult) -> str:
     """The console's line on the board's bow, "" where there is nothing to say."""
     if result.bow is None:
         return f"board held flat: {result.bow_held}" if result.bow_held else ""
-    line = f"board bow (b_x, b_y) {bow_text(result.bow, result.bow_covariance)}"
+    line = f"board bow (b_x, b_y) {target_bow_text(result.board, result.bow, result.bow_covariance)}"
     if result.bow_effect is not None:
         line += (f"; against a flat board it moves the projection by a median {result.bow_effect['median_px']:.3f} px"
                  f" (95 % {result.bow_effect['p95_px']:.3f} px) over the covered region")

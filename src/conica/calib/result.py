@@ -7,7 +7,7 @@ from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
-from ..bow import bent_points
+from ..bow import target_bent_points
 from ..models import CameraModel
 from ..targets import Checkerboard
 
@@ -82,9 +82,12 @@ class CalibrationResult:
     cross_validation: Optional[Dict[str, object]] = None
     #: with ``refine``: corners per pass, [{"pass": 1, "corners": n}, {"pass": 2, "corners": n, "added": k}]
     passes: List[Dict[str, int]] = field(default_factory=list)
-    bow: Optional[np.ndarray] = None  #: (2,) the board's bow b_x, b_y in its units (conica.bow); None: rigid
-    bow_covariance: Optional[np.ndarray] = None  #: (2, 2), or None
-    bow_held: str = ""  #: why a board that could bow was solved rigid, "" otherwise
+    #: (2,) the board's bow b_x, b_y in its units (conica.bow), (K, 2) per board of a multi-board target
+    #: (NaN: a board held flat); None: rigid
+    bow: Optional[np.ndarray] = None
+    bow_covariance: Optional[np.ndarray] = None  #: (2, 2), (K, 2, 2), or None
+    bow_held: str = ""  #: why a board that could bow was solved rigid (which boards, for several), "" otherwise
+    boards_held: Dict[int, str] = field(default_factory=dict)  #: per board held flat of a multi-board target, why
     #: what the bow changes: the projection difference between this camera and
     #: the rigid board's (conica.diff summary: median_px, p90_px, max_px, rotation_deg)
     bow_effect: Optional[Dict[str, float]] = None
@@ -97,4 +100,4 @@ class CalibrationResult:
 
     def board_points(self) -> np.ndarray:
         """``(P, 3)`` the board's points as solved: bent by its bow."""
-        return bent_points(self.board.points, self.bow)
+        return target_bent_points(self.board, self.bow)

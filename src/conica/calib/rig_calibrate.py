@@ -28,7 +28,6 @@ from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Uni
 import numpy as np
 
 from .. import _core
-from ..bow import bow_basis
 from ..errors import CalibrationError, InputError
 from ..rig import IDENTITY_POSE, Rig
 from ..targets import Checkerboard
@@ -41,7 +40,7 @@ from ..transforms import (
     rotation_from_quaternion,
 )
 from .calibrate import calibrate_observations, load_observations
-from .fit import STATUS_NAMES
+from .fit import STATUS_NAMES, bow_arguments, solved_bow
 from .matching import FrameMatch, frames_from_list, match_frames, read_frame_list
 from .observations import Observations
 from .result import CalibrationResult, residual_statistics, standard_deviations
@@ -147,8 +146,9 @@ def calibrate_rig_observations(observations: Mapping[str, Observations], model: 
     log(f"rig: one solve of {len(names)} cameras, {len(frames)} frames, {keys_all.shape[0]} corners")
     # The board bows where every camera alone found its bow (conica.bow), from their mean.
     bows = [singles[n].bow for n in names]
-    basis = bow_basis(board.points) if all(b is not None for b in bows) else None
-    bent = {} if basis is None else dict(bow_basis=[np.ascontiguousarray(basis)], bow=np.mean(bows, axis=0)[None])
+    # A board of a multi-board target held flat by one camera (a NaN row) is held flat here.
+    start = np.mean(bows, axis=0) if all(b is not None for b in bows) else None
+    bent = bow_arguments(board, start)
     try:
         out = _core.robust_fit(cameras=[singles[n].camera._impl for n in names], fixed=held, T_cam_rig=T_cam_rig,
                                targets=[np.ascontiguousarray(board.points)], num_frames=len(frames), keys=keys_all,
@@ -201,9 +201,7 @@ def calibrate_rig_observations(observations: Mapping[str, Observations], model: 
                      iterations=int(out["iterations"]), residual_rows=rows,
                      warnings=warnings, frame_images=[{n: image[c][k] for c, n in enumerate(names) if k in image[c]}
                                                       for k in range(len(frames))],
-                     bow=np.asarray(out["bow"][0]) if bent else None,
-                     bow_covariance=(np.asarray(out["bow_covariance"][0])
-                                     if bent and out["bow_covariance"][0] is not None else None))
+                     **solved_bow(out, bent, start))
 
 
 def calibrate_rig(inputs: Mapping[str, Sequence[PathLike]], board: Checkerboard,

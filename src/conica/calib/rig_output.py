@@ -27,7 +27,7 @@ import numpy as np
 
 from .. import __version__
 from ..atomic import replaced_folder, write_text_atomic
-from ..bow import bow_mapping, bow_text
+from ..bow import target_bow_mapping, target_bow_text
 from ..camera_file import save
 from ..errors import ConicaError, OutputError
 from ..rig import save_rig
@@ -64,7 +64,8 @@ def _block(result: RigResult, run: str) -> dict:
                                   else {"T_cam_rig_covariance_missing": rep.extrinsics_message or "not computed"})}
                     for rep in result.cameras},
         "board": result.cameras[0].single.board.to_dict(),
-        **({} if result.bow is None else {"board_bow": bow_mapping(result.bow, result.bow_covariance)}),
+        **({} if result.bow is None else {"board_bow": target_bow_mapping(
+            result.cameras[0].single.board, result.bow, result.bow_covariance, {})}),
         "frames": len(result.frames), "frames_used": result.frames_used,
         "frames_shared": result.frames_shared,
         "rejected_frames": {str(k): why for k, why in result.frames_rejected.items()},
@@ -126,7 +127,8 @@ def rig_summary(result: RigResult) -> str:
             lines.append(f"      stddev t [{sd['tx'] * 1e3:.3f}, {sd['ty'] * 1e3:.3f}, {sd['tz'] * 1e3:.3f}] mm, "
                          f"rotation [{sd['rx']:.4f}, {sd['ry']:.4f}, {sd['rz']:.4f}] deg")
     if result.bow is not None:
-        lines.append(f"board bow (b_x, b_y) {bow_text(result.bow, result.bow_covariance)}")
+        board = result.cameras[0].single.board
+        lines.append(f"board bow (b_x, b_y) {target_bow_text(board, result.bow, result.bow_covariance)}")
     for w in result.warnings:
         lines.append(f"warning: {w}")
     return "\n".join(lines)

@@ -49,8 +49,9 @@ class RigResult:
     warnings: List[str] = field(default_factory=list)
     #: per rig frame, camera name -> the image of it (the cameras that saw the target in it)
     frame_images: List[Dict[str, str]] = field(default_factory=list)
-    bow: Optional[np.ndarray] = None  #: (2,) the board's bow b_x, b_y, metres (conica.bow); None: flat
-    bow_covariance: Optional[np.ndarray] = None  #: (2, 2), or None
+    #: (2,) the board's bow b_x, b_y, metres (conica.bow), (K, 2) per board of a multi-board target; None: flat
+    bow: Optional[np.ndarray] = None
+    bow_covariance: Optional[np.ndarray] = None  #: (2, 2), (K, 2, 2), or None
 
     @property
     def frames_used(self) -> int:

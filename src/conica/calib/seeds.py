@@ -23,7 +23,7 @@ from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Uni
 import numpy as np
 
 from .. import _core
-from ..bow import BOW_SIZE, board_extent, bow_determined, can_bow
+from ..bow import board_labels, boards_not_determined, flat_bow, held_flat, is_multiboard, target_can_bow
 from ..errors import CalibrationError, InputError
 from ..models import CameraModel, model_class
 from .fit import Fit, least_squares, robust_fit
@@ -74,14 +74,16 @@ class Seeds:
     """The robust EUCM fit of each set of frames of ``obs``, computed once
     and shared by every model and cross-validation fold that solves on it.
 
-    With ``bow`` (the default) a planar board's bow is solved with the seed
-    and, from it, with every model (:mod:`conica.bow`); where the
-    seed's views do not determine it (:func:`~conica.bow.bow_determined`),
-    the seed is solved again with a rigid board, and its ``bow_held`` says why."""
+    With ``bow`` (the default) the board's bow (each board's, on a
+    multi-board target) is solved with the seed and, from it, with every
+    model (:mod:`conica.bow`); where the seed's views do not determine a
+    board's bow (:func:`~conica.bow.boards_not_determined`), the seed is
+    solved again with that board held flat, and its ``bow_held`` says why
+    (``boards_held`` per board)."""
 
     def __init__(self, obs: Observations, fixed_eucm: Sequence[str] = (), bow: bool = True) -> None:
         self.obs, self.fixed_eucm = obs, tuple(fixed_eucm)
-        self.bow = bow and can_bow(obs.board.points)
+        self.bow = bow and target_can_bow(obs.board)
         self._subsets: Dict[Tuple[int, ...], Observations] = {tuple(range(len(obs.frames))): obs}
         self._fits: Dict[Tuple[int, ...], Fit] = {}
 
@@ -101,7 +103,7 @@ class Seeds:
         if key not in self._fits:
             sub = self.subset(key)
             everything = tuple(range(len(self.obs.frames)))
-            bow = np.zeros(BOW_SIZE) if self.bow else None
+            bow = flat_bow(sub.board) if self.bow else None
             if key == everything:
                 init = initial_eucm(sub)
                 camera, poses = init.camera, init.poses
@@ -110,11 +112,16 @@ class Seeds:
                 camera, poses = full.camera, full.poses[list(key)]
                 bow = full.bow
             fit = robust_fit(camera, poses, sub, fixed=self.fixed_eucm, bow=bow)
-            why = "" if fit.bow is None else bow_determined(fit.bow, fit.bow_covariance, fit.covariance_message,
-                                                            board_extent(sub.board.points))
-            if why:
-                fit = robust_fit(camera, poses, sub, fixed=self.fixed_eucm)
-                fit.bow_held = why
+            held = {} if fit.bow is None else boards_not_determined(sub.board, fit.bow, fit.bow_covariance,
+                                                                    fit.covariance_message)
+            if held:
+                fit = robust_fit(camera, poses, sub, fixed=self.fixed_eucm, bow=held_flat(fit.bow, held))
+                if is_multiboard(sub.board):
+                    labels = board_labels(sub.board)
+                    fit.boards_held = held
+                    fit.bow_held = "; ".join(f"{labels[k]} held flat: {why}" for k, why in held.items())
+                else:
+                    fit.bow_held = held[0]
             self._fits[key] = fit
         return self._fits[key]
 

@@ -195,8 +195,9 @@ def register(sub) -> None:
     refine.add_argument("--no-refine", dest="refine", action="store_false",
                         help="calibrate from the detector's corners alone, also for AprilGrid and ChArUco targets")
     p.add_argument("--flat-board", action="store_true",
-                   help="take the board as flat; by default a planar board's out-of-plane bow (mrcal's two "
-                        "parabolic terms) is solved with the camera where the views determine it")
+                   help="take the board as flat; by default the board's out-of-plane bow (mrcal's two "
+                        "parabolic terms; each board's, for a multi-board target) is solved with the camera "
+                        "where the views determine it")
     p.add_argument("--jobs", type=int, help="detection threads (default: every core)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--no-cache", action="store_true", help="neither read nor write the detection cache "

@@ -103,7 +103,8 @@ def register(sub) -> None:
                         "image circle")
     p.add_argument("--bow", metavar="BX,BY",
                    help="bend the planar board out of its plane by BX and BY metres (mrcal's two parabolic "
-                        "terms: the height of the board's middle above its edges along x and y); in truth.json")
+                        "terms: the height of the board's middle above its edges along x and y), each board of "
+                        "a multi-board --target alike; in truth.json")
     p.add_argument("--cols", type=int, default=DEFAULT_BOARD.cols, help="inner corners per row (default %(default)s)")
     p.add_argument("--rows", type=int, default=DEFAULT_BOARD.rows,
                    help="inner corners per column (default %(default)s)")

@@ -124,7 +124,8 @@ def load_result(folder: PathLike) -> CalibrationResult:
             raise ResultFolderError(f"{folder / 'cross_validation.json'}: not a cross-validation (no lists 'models' "
                                     "and 'groups')")
     stddev = extra.get("stddev") if isinstance(extra.get("stddev"), dict) else {}
-    bow, bow_covariance, bow_held, bow_effect = read_bow(folder / "camera.yaml", block.get("board_bow") or {})
+    bow, bow_covariance, bow_held, bow_effect = read_bow(folder / "camera.yaml", block.get("board_bow") or {},
+                                                         block.get("board_bow_projection_change_px"))
     return CalibrationResult(
         camera=camera, stddev={str(k): float(v) for k, v in stddev.items()}, rms_px=rms, sigma_px=sigma,
         frames=frames, frames_used=used, frames_total=total, corners_used=corners, outliers=outliers,
@@ -135,9 +136,14 @@ def load_result(folder: PathLike) -> CalibrationResult:
         bow_covariance=bow_covariance, bow_held=bow_held, bow_effect=bow_effect)
 
 
-def read_bow(path: Path, block: dict):
+def read_bow(path: Path, block, effect=None):
     """The bow, its (diagonal) covariance, why it was held and its effect,
-    from camera.yaml's ``calibration.board_bow`` (conica.calib.output.bow_block)."""
+    from camera.yaml's ``calibration.board_bow`` (conica.calib.output.bow_block):
+    one mapping for a planar board, a list of them for a multi-board target
+    (``(K, 2)`` and ``(K, 2, 2)``, NaN for a board held flat; its effect is
+    ``effect``, the field beside the list)."""
+    if isinstance(block, list):
+        return _read_board_bows(path, block, effect)
     try:
         if "b_x_m" not in block:
             return None, None, str(block.get("held", "")), None
@@ -151,3 +157,24 @@ def read_bow(path: Path, block: dict):
     if not np.isfinite(bow).all():
         raise ResultFolderError(f"{path}: field 'calibration.board_bow': not finite")
     return bow, covariance, "", effect
+
+
+def _read_board_bows(path: Path, boards: list, effect):
+    """:func:`read_bow` of a multi-board target's list of per-board mappings."""
+    rows, covariances, held = [], [], []
+    for k, entry in enumerate(boards):
+        bow, covariance, why, _ = read_bow(path, entry if isinstance(entry, dict) else {"b_x_m": entry})
+        if bow is None:
+            held.append(f"board {k} held flat: {why}")
+            bow, covariance = np.full(2, np.nan), None
+        rows.append(bow)
+        covariances.append(np.full((2, 2), np.nan) if covariance is None else covariance)
+    try:
+        effect = None if effect is None else {str(k): float(v) for k, v in effect.items()}
+    except (TypeError, ValueError, AttributeError) as e:
+        raise ResultFolderError(f"{path}: field 'calibration.board_bow_projection_change_px': not numbers ({e})") \
+            from None
+    bow = np.array(rows)
+    if np.isnan(bow).all():
+        return None, None, "; ".join(held), effect
+    return bow, np.array(covariances), "; ".join(held), effect

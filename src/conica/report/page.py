@@ -20,7 +20,7 @@ from typing import List, Optional
 import numpy as np
 
 from .. import __version__
-from ..bow import bow_text
+from ..bow import target_bow_text
 from ..calib.result import CalibrationResult
 from ..correction_field import closed_form_line, field_text, is_control_value
 from ..covered import COVERED_PX
@@ -68,7 +68,7 @@ def _bow_rows(result: CalibrationResult) -> List[List[str]]:
     """Table I's rows on the board's bow (conica.calib.output.bow_line says the same on the console)."""
     if result.bow is None:
         return [["board", escape(f"held flat: {result.bow_held}")]] if result.bow_held else []
-    rows = [["board bow (b_x, b_y)", bow_text(result.bow, result.bow_covariance, "&plusmn;")]]
+    rows = [["board bow (b_x, b_y)", target_bow_text(result.board, result.bow, result.bow_covariance, "&plusmn;")]]
     if result.bow_effect is not None:
         rows.append(["bow's effect on the projection, covered region (px)",
                      f"median {result.bow_effect['median_px']:.3f}, 95 % {result.bow_effect['p95_px']:.3f}"])

@@ -10,7 +10,7 @@ from typing import Callable, Optional, Sequence, Union
 import cv2
 import numpy as np
 
-from ..bow import bent_points, can_bow
+from ..bow import BOW_SIZE, is_multiboard, target_bent_points, target_can_bow
 from ..multiboard import MultiBoard
 from ..targets import Checkerboard
 from ..transforms import compose, transform
@@ -37,6 +37,25 @@ CODED_MIN_PROXY_SQUARE_PX = 20.0
 MULTIBOARD_MAX_TILT_DEG = 30.0
 
 
+def _target_bow(board, bow) -> np.ndarray:
+    """``bow`` as ``board`` bends: ``(2,)`` for a planar board, ``(K, 2)``
+    for a multi-board target (a ``(2,)`` bow for each board alike). Raises
+    ValueError for a target that cannot bow or a bow of another shape."""
+    if not target_can_bow(board):
+        raise ValueError(f"{board.name} cannot bow: only planar boards can")
+    bow = np.asarray(bow, dtype=np.float64)
+    if not is_multiboard(board):
+        if bow.shape != (BOW_SIZE,):
+            raise ValueError(f"a planar board's bow is (b_x, b_y), got shape {bow.shape}")
+        return bow
+    K = len(board.boards)
+    if bow.shape == (BOW_SIZE,):
+        return np.tile(bow, (K, 1))
+    if bow.shape != (K, BOW_SIZE):
+        raise ValueError(f"a bow of {K} boards is (b_x, b_y) or one per board, ({K}, 2); got shape {bow.shape}")
+    return bow
+
+
 def render_dataset(lens: Union[Lens, str], out, frames: int = 30, board=None,
                    seed: int = 0, force: bool = False, supersample: int = 3,
                    appearance: Optional[Appearance] = None, progress: Optional[Progress] = None,
@@ -60,16 +79,17 @@ def render_dataset(lens: Union[Lens, str], out, frames: int = 30, board=None,
     each ray showing the nearest of its boards. A corner that does not
     project, or (multi-board) that the camera does not see (on a board's
     back or behind another board), has NaN pixels in the truth. ``bow``
-    (b_x, b_y, metres: :mod:`conica.bow`) bends a planar board; the
-    truth's corners are those of the bent board.
+    (b_x, b_y, metres: :mod:`conica.bow`) bends a planar board, and each
+    board of a multi-board target alike; ``(K, 2)`` gives each of its K
+    boards its own. The truth's corners are those of the bent boards.
     """
     if frames < 1:
         raise ValueError(f"frames must be >= 1, got {frames}")
     lens = resolve_lens(lens) if isinstance(lens, str) else lens
     board = board or DEFAULT_BOARD
-    if bow is not None and not can_bow(board.points):
-        raise ValueError(f"{board.name} cannot bow: only a planar board can")
-    points = bent_points(board.points, bow)
+    if bow is not None:
+        bow = _target_bow(board, bow)
+    points = target_bent_points(board, bow)
     look = appearance or Appearance()
     rng = np.random.default_rng(seed)
     with new_folder(out, force=force, may_replace=may_replace) as tmp:
@@ -97,6 +117,6 @@ def render_dataset(lens: Union[Lens, str], out, frames: int = 30, board=None,
         truth = Truth(camera=lens.camera, board=board, frames=records, lens=lens.name,
                       image_circle_deg=None if lens.half_fov is None else math.degrees(2 * lens.half_fov),
                       seed=seed, supersample=supersample, appearance=dataclasses.asdict(look),
-                      bow=None if bow is None else np.asarray(bow, dtype=np.float64))
+                      bow=bow)
         write_truth(truth, tmp / "truth.json")
     return truth

@@ -29,7 +29,7 @@ from typing import Optional, Union
 import cv2
 import numpy as np
 
-from ..bow import bow_height
+from ..bow import bow_height, bow_rows
 from ..models import CameraModel
 from ..multiboard import MultiBoard
 from ..targets import Checkerboard
@@ -170,12 +170,13 @@ class Renderer:
                      bow: Optional[np.ndarray] = None) -> np.ndarray:
         """The anti-aliased scene, ``(h, w)`` float32 in [0, 1], before blur,
         light and noise; 0 where the lens lights no ray. ``bow`` (b_x, b_y,
-        metres) bends a planar board (:mod:`conica.bow`)."""
+        metres) bends a planar board (:mod:`conica.bow`); ``(K, 2)`` bends
+        each board of a multi-board target (a ``(2,)`` bow bends each alike)."""
         T = np.asarray(T_cam_board, dtype=np.float64)
         if T.shape != (POSE_SIZE,) or not np.isfinite(T).all():
             raise ValueError(f"T_cam_board must be a finite pose (qw qx qy qz tx ty tz), got shape {T.shape}")
         if isinstance(board, MultiBoard):
-            self._target_levels(board, T, appearance)
+            self._target_levels(board, T, appearance, bow)
         else:
             self._plane_levels(board, pose_rotation(T), T[4:], appearance, bow, self._levels,
                                float(appearance.background))
@@ -212,17 +213,22 @@ class Renderer:
                   cv2.INTER_NEAREST, dst=out, borderMode=cv2.BORDER_CONSTANT, borderValue=off_board)
         return lam
 
-    def _target_levels(self, target: MultiBoard, T_cam_target: np.ndarray, appearance: Appearance) -> None:
+    def _target_levels(self, target: MultiBoard, T_cam_target: np.ndarray, appearance: Appearance,
+                       bow: Optional[np.ndarray] = None) -> None:
         """Fills ``self._levels`` with a multi-board target: each sub-pixel
-        takes the nearest board its ray meets (a depth buffer), and a board
-        seen from behind is its unprinted back, at the background level."""
+        takes the nearest board its ray meets (a depth buffer, by the depth
+        to each board's plane: a bow of a millimetre does not reorder boards
+        centimetres apart), and a board seen from behind is its unprinted
+        back, at the background level. ``bow``: per board (b_x, b_y), or one
+        for all."""
         nearest = np.full(self._fine_shape, np.inf, dtype=np.float32)
         self._levels.fill(appearance.background)
         levels = np.empty(self._fine_shape, dtype=np.float32)
-        for board, T in zip(target.boards, target.poses):
+        bows = [None] * len(target.boards) if bow is None else np.broadcast_to(bow_rows(bow), (len(target.boards), 2))
+        for board, T, board_bow in zip(target.boards, target.poses, bows):
             T_cam_board = compose(T_cam_target, T)
             R, t = pose_rotation(T_cam_board), T_cam_board[4:]
-            lam = self._plane_levels(board, R, t, appearance, None, levels, -1.0).reshape(self._fine_shape)
+            lam = self._plane_levels(board, R, t, appearance, board_bow, levels, -1.0).reshape(self._fine_shape)
             closer = (levels >= 0) & (lam < nearest)
             nearest[closer] = lam[closer]
             self._levels[closer] = levels[closer] if faces_camera(board, T_cam_board) else appearance.background
@@ -266,7 +272,8 @@ class Renderer:
 
     def render(self, board: Checkerboard, T_cam_board: np.ndarray, rng: RandomLike = None,
                appearance: Optional[Appearance] = None, bow: Optional[np.ndarray] = None) -> np.ndarray:
-        """The ``(h, w)`` uint8 image of ``board`` at ``T_cam_board``, bent by ``bow`` (b_x, b_y metres)."""
+        """The ``(h, w)`` uint8 image of ``board`` at ``T_cam_board``, bent by ``bow`` (b_x, b_y metres;
+        per board of a multi-board target, :meth:`board_levels`)."""
         look = appearance or Appearance()
         gen = as_generator(rng)
         image = self.board_levels(board, T_cam_board, look, bow)

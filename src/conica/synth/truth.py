@@ -15,8 +15,9 @@
 ``corners_px`` lists the true pixel of every board corner in id order (the
 order a detection is reported in once its flips are resolved), computed by
 projecting the corners through the true model at ``T_cam_board``;
-``board_bow_m`` (b_x, b_y, :mod:`conica.bow`; absent for a flat board)
-bends the board, and the corners are those of the bent board.
+``board_bow_m`` (b_x, b_y, :mod:`conica.bow`; one pair per board of a
+multi-board target; absent for a flat board) bends the board, and the
+corners are those of the bent board.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ from typing import Any, Dict, List, Optional
 import numpy as np
 
 from ..atomic import write_text_atomic
-from ..bow import bent_points
+from ..bow import bow_list, is_multiboard, target_bent_points
 from ..models import MODELS, CameraModel
 from ..targets import Checkerboard
 from ..transforms import POSE_SIZE, transform
@@ -66,12 +67,13 @@ class Truth:
     seed: Optional[int] = None
     supersample: Optional[int] = None
     appearance: Dict[str, Any] = field(default_factory=dict)
-    bow: Optional[np.ndarray] = None  #: (2,) the board's bow b_x, b_y in metres; None: flat
+    #: (2,) the board's bow b_x, b_y in metres, (K, 2) one per board of a multi-board target; None: flat
+    bow: Optional[np.ndarray] = None
 
     def covered_angle(self) -> float:
         """The largest angle (radians) from the optical axis of any true
         corner: how far out the dataset constrains the lens."""
-        points = bent_points(self.board.points, self.bow)
+        points = target_bent_points(self.board, self.bow)
         X = np.concatenate([transform(f.T_cam_board, points) for f in self.frames])
         return float(np.arccos(np.clip(X[:, 2] / np.linalg.norm(X, axis=1), -1.0, 1.0)).max())
 
@@ -87,7 +89,7 @@ class Truth:
             "seed": self.seed,
             "supersample": self.supersample,
             "appearance": self.appearance,
-            **({} if self.bow is None else {"board_bow_m": [float(b) for b in self.bow]}),
+            **({} if self.bow is None else {"board_bow_m": bow_list(self.bow)}),
             "frames": [{"image": f.image, "T_cam_board": np.asarray(f.T_cam_board).tolist(),
                         "corners_px": [[float(u), float(v)] if np.isfinite(u) and np.isfinite(v) else None
                                        for u, v in np.asarray(f.corners_px)]} for f in self.frames],
@@ -172,4 +174,5 @@ def load_truth(path) -> Truth:
     return Truth(camera=camera, board=board, frames=frames, lens=str(doc.get("lens", "")),
                  image_circle_deg=circle, seed=doc.get("seed"), supersample=doc.get("supersample"),
                  appearance=doc.get("appearance") or {},
-                 bow=None if bow is None else _finite_array(path, "board_bow_m", bow, (2,)))
+                 bow=None if bow is None else _finite_array(path, "board_bow_m", bow, (
+                     (len(board.boards), 2) if is_multiboard(board) else (2,))))
