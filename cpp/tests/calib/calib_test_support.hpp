@@ -47,6 +47,19 @@ inline std::vector<double> params_of(const conica::AnyCamera<double>& camera) {
 
 /// One camera (the rig frame) and one target, a view per frame starting at
 /// `start` (T_cam_board per frame).
+/// Expects each of `got`'s parameters within `rel_tolerance` of `truth`'s
+/// (relative; absolute where the truth is 0), a failure naming `which` and
+/// the parameter.
+template <typename Camera>
+void expect_params_near(const conica::AnyCamera<double>& got, const std::vector<double>& truth, double rel_tolerance,
+                        const std::string& which = "") {
+  const std::vector<double> params = params_of(got);
+  for (int i = 0; i < Camera::kNumParams; ++i) {
+    EXPECT_NEAR(params[i], truth[i], truth[i] == 0 ? rel_tolerance : rel_tolerance * std::abs(truth[i]))
+        << which << Camera::kParamNames[i];
+  }
+}
+
 inline conica::calib::Problem single_camera_problem(const conica::AnyCamera<double>& camera,
                                                     const std::vector<std::string>& fixed, const SyntheticViews& views,
                                                     const std::vector<Pose>& start) {

@@ -147,12 +147,7 @@ TYPED_TEST(RobustFitTest, ExactCornersWithOutliersGiveTheTruth) {
   for (std::size_t k = 0; k < views.observations.size(); ++k) {
     EXPECT_EQ(fit.status[k], outlier[k] ? PointStatus::kOutlier : PointStatus::kInlier) << k;
   }
-  const std::vector<double> params = params_of(fit.solution.cameras[0]);
-  for (int i = 0; i < Camera::kNumParams; ++i) {
-    EXPECT_NEAR(params[i], cam.truth[i],
-                cam.truth[i] == 0 ? kParamRelTolerance : kParamRelTolerance * std::abs(cam.truth[i]))
-        << Camera::kParamNames[i];
-  }
+  expect_params_near<Camera>(fit.solution.cameras[0], cam.truth, kParamRelTolerance);
   EXPECT_EQ(fit.threshold_px[0], robust_options().min_outlier_px);  // no noise: the floor
 }
 

@@ -28,6 +28,19 @@ constexpr int kFrames = 20;
 constexpr double kParamRelTolerance = 1e-6, kPoseRelTolerance = 1e-6, kRotationTolerance = 1e-6;
 constexpr double kExactRmsPx = 1e-6;
 
+/// The observations of `views` whose target point, bent by `bows` (one bow,
+/// or one per bow group), `truth` projects, at the pixel it projects to.
+template <typename Camera, typename Bows>
+std::vector<conica::calib::Observation> bent_observations(const SyntheticViews& views, const Camera& truth,
+                                                          const Bows& bows) {
+  std::vector<conica::calib::Observation> bent;
+  for (conica::calib::Observation o : views.observations) {
+    const Eigen::Vector3d X = views.target.point(o.point, bows);
+    if (truth.project(conica::transform_point(views.poses[o.frame], X), o.uv)) bent.push_back(o);
+  }
+  return bent;
+}
+
 template <typename Camera>
 class SolveRecoveryTest : public ::testing::Test {};
 TYPED_TEST_SUITE(SolveRecoveryTest, ModelTypes, ModelName);
@@ -41,12 +54,7 @@ TYPED_TEST(SolveRecoveryTest, ExactCornersOfABowedBoardGiveTheTruthAndTheBow) {
   const conica::calib::Bow bow(0.0015, -0.001);
   views.target.bow_basis = parabolic_basis(views.target.points);
   const Camera truth(to_params<Camera>(cam.truth));
-  std::vector<conica::calib::Observation> bent;
-  for (conica::calib::Observation o : views.observations) {
-    const Eigen::Vector3d X = views.target.point(o.point, bow);
-    if (truth.project(conica::transform_point(views.poses[o.frame], X), o.uv)) bent.push_back(o);
-  }
-  views.observations = bent;
+  views.observations = bent_observations(views, truth, bow);
   Problem problem =
       single_camera_problem(typed_camera<Camera>(cam.start), cam.fixed, views, perturbed(views.poses, 24));
   problem.targets[0].solve_bow = true;
@@ -54,12 +62,7 @@ TYPED_TEST(SolveRecoveryTest, ExactCornersOfABowedBoardGiveTheTruthAndTheBow) {
   options.loss = Loss::kNone;
   const Solution r = conica::calib::solve(problem, options);
   ASSERT_TRUE(r.converged) << r.message;
-  const std::vector<double> params = params_of(r.cameras[0]);
-  for (int i = 0; i < Camera::kNumParams; ++i) {
-    EXPECT_NEAR(params[i], cam.truth[i],
-                cam.truth[i] == 0 ? kParamRelTolerance : kParamRelTolerance * std::abs(cam.truth[i]))
-        << Camera::kParamNames[i];
-  }
+  expect_params_near<Camera>(r.cameras[0], cam.truth, kParamRelTolerance);
   ASSERT_EQ(r.bow.size(), 1u);
   ASSERT_EQ(r.bow[0].size(), 1u);
   EXPECT_LT((r.bow[0][0] - bow).norm(), 1e-8) << r.bow[0][0].transpose();
@@ -78,12 +81,7 @@ TYPED_TEST(SolveRecoveryTest, ExactCornersOfACubeCornerGiveTheTruthAndEachBoards
   SyntheticViews views = make_views(truth, cam.width, cam.height, kFrames, 25, 0.0, cube_corner());
   const std::vector<conica::calib::Bow> bows = {conica::calib::Bow(0.0015, -0.001), conica::calib::Bow(-0.0012, 0.0008),
                                                 conica::calib::Bow(0.0005, 0.0011)};
-  std::vector<conica::calib::Observation> bent;
-  for (conica::calib::Observation o : views.observations) {
-    const Eigen::Vector3d X = views.target.point(o.point, bows);
-    if (truth.project(conica::transform_point(views.poses[o.frame], X), o.uv)) bent.push_back(o);
-  }
-  views.observations = bent;
+  views.observations = bent_observations(views, truth, bows);
   Problem problem =
       single_camera_problem(typed_camera<Camera>(cam.start), cam.fixed, views, perturbed(views.poses, 26));
   problem.targets[0].solve_bow = true;
@@ -91,12 +89,7 @@ TYPED_TEST(SolveRecoveryTest, ExactCornersOfACubeCornerGiveTheTruthAndEachBoards
   options.loss = Loss::kNone;
   const Solution r = conica::calib::solve(problem, options);
   ASSERT_TRUE(r.converged) << r.message;
-  const std::vector<double> params = params_of(r.cameras[0]);
-  for (int i = 0; i < Camera::kNumParams; ++i) {
-    EXPECT_NEAR(params[i], cam.truth[i],
-                cam.truth[i] == 0 ? kParamRelTolerance : kParamRelTolerance * std::abs(cam.truth[i]))
-        << Camera::kParamNames[i];
-  }
+  expect_params_near<Camera>(r.cameras[0], cam.truth, kParamRelTolerance);
   ASSERT_EQ(r.bow.size(), 1u);
   ASSERT_EQ(r.bow[0].size(), 3u);
   for (int g = 0; g < 3; ++g) {
@@ -140,12 +133,7 @@ TYPED_TEST(SolveRecoveryTest, ExactCornersFromAPerturbedStartGiveTheTruth) {
   options.threads = 1;
   const Solution r = conica::calib::solve(problem, options);
   ASSERT_TRUE(r.converged) << r.message;
-  const std::vector<double> params = params_of(r.cameras[0]);
-  for (int i = 0; i < Camera::kNumParams; ++i) {
-    EXPECT_NEAR(params[i], cam.truth[i],
-                cam.truth[i] == 0 ? kParamRelTolerance : kParamRelTolerance * std::abs(cam.truth[i]))
-        << Camera::kParamNames[i];
-  }
+  expect_params_near<Camera>(r.cameras[0], cam.truth, kParamRelTolerance);
   ASSERT_EQ(r.T_rig_target.size(), views.poses.size());
   for (std::size_t j = 0; j < views.poses.size(); ++j) {
     ASSERT_TRUE(r.T_rig_target[j].has_value()) << j;

@@ -92,11 +92,7 @@ template <typename Camera>
 void expect_intrinsics(const conica::AnyCamera<double>& got, const char* which) {
   const CalibCamera c = CameraFor<Camera>::get();
   ASSERT_TRUE(std::holds_alternative<Camera>(got)) << which;
-  const std::vector<double> params = params_of(got);
-  for (int i = 0; i < Camera::kNumParams; ++i) {
-    EXPECT_NEAR(params[i], c.truth[i], c.truth[i] == 0 ? kParamRelTolerance : kParamRelTolerance * std::abs(c.truth[i]))
-        << which << " " << Camera::kParamNames[i];
-  }
+  expect_params_near<Camera>(got, c.truth, kParamRelTolerance, std::string(which) + " ");
 }
 
 void expect_pose(const Pose& got, const Pose& truth, const std::string& which) {
